@@ -7,9 +7,12 @@
 #include <variant>
 
 #include "contact/contact_law.hpp"
+#include "drive.hpp"
 #include "forces/gravity.hpp"
 #include "health.hpp"
+#include "integrators/overdamped.hpp"
 #include "integrators/velocity_verlet.hpp"
+#include "time_step.hpp"
 #include "observables/measure.hpp"
 #include "pair_system.hpp"
 #include "random.hpp"
@@ -25,9 +28,16 @@ struct Replica::Impl {
   PairSystem sys;
   ShearWalls walls;
   AnyContactLaw law;
-  double dt = 0, shear_rate = 0, damping = 0, strain = 0, time = 0;
+  ShearDrive drive;
+  TimeStep time_step;
+  StokesDragParams fluid;
+  bool with_fluid = false, overdamped = false;
+  double top_wall_drag = 0;  // overdamped: xi in v_y = (F_y - P L_x) / xi
+  // shear_rate: gamma_dot now (0 while preparing); strain: signed gamma, the
+  // affine reference of the neighbour list; accumulated: Gamma = int |gamma_dot| dt.
+  double dt = 0, shear_rate = 0, damping = 0, strain = 0, accumulated = 0, time = 0;
   std::int64_t step_count = 0;
-  bool forces_valid = false, prepared = false;
+  bool forces_valid = false, prepared = false, shearing = false;
   bool hold_top = false;  // top wall fixed in y (while the particles swell)
   RunCounters counters;
   ProfileAccumulator profiles;
@@ -52,15 +62,26 @@ struct Replica::Impl {
   std::vector<double> full_radius;  // by id (flowing ids are 0 .. n-1)
   double swell_start = 1.0, swell_now = 1.0, swell_built = 1.0, largest_full_diameter = 1.0;
   template <class Law, class Observer>
+  void compute_forces(const Law& law, Observer&& observe);
+  void advance_clock();
+  template <class Law, class Observer>
   void step_once(const Law& law, Observer&& observe);
+  template <class Law, class Observer>
+  void step_inertial(const Law& law, Observer&& observe);
+  template <class Law, class Observer>
+  void step_overdamped(const Law& law, Observer&& observe);
   void run_steps(std::int64_t n, bool record_last);
   void check_health() const;
-  Snapshot snapshot() const { return {sys.p, sys.box, walls, contacts, shear_rate}; }
+  ImposedShearFlow flow() const { return {shear_rate, walls.y_bottom}; }
+  Snapshot snapshot() const { return {sys.p, sys.box, walls, contacts, shear_rate, !overdamped}; }
   // A sample of `snap`, stamped with the current time, strain and step.
   Sample measure(const Snapshot& snap) const {
     Sample s = measure_sample(snap, scene.sampling.wall_margin, scene.sampling.bin_width);
     s.time = time;
-    s.strain = strain;
+    s.strain = accumulated;
+    s.shear_strain = strain;
+    s.shear_rate = shear_rate;
+    s.viscous_number = with_fluid && s.pressure > 0 ? fluid.eta_f * std::abs(shear_rate) / s.pressure : 0.0;
     s.step = step_count;
     return s;
   }
@@ -116,12 +137,17 @@ void Replica::Impl::set_up() {
   swell_now = swell_built = swell_start;
   largest_full_diameter = *std::max_element(flow.diameter.begin(), flow.diameter.end());
 
-  // Time step from the lightest flowing pair.
+  // Time step from the lightest flowing pair (time_step.hpp, shared with the
+  // scene validator).
   const double d_small = *std::min_element(flow.diameter.begin(), flow.diameter.end());
-  const double m_small = std::numbers::pi * d_small * d_small / 4.0;
-  const double kn = scene.contact.kn_over_P * P;
-  dt = scene.integration.dt_over_tc * collision_time(0.5 * m_small, kn);
+  time_step = choose_time_step(scene, d_small);
+  dt = time_step.dt;
   law = select_contact_law(scene.contact, P, dt);
+  drive = make_shear_drive(scene);
+  overdamped = scene.dynamics.kind == DynamicsKind::overdamped;
+  with_fluid = scene.fluid.kind == FluidKind::stokes;
+  fluid = {scene.fluid.viscosity, scene.fluid.drag_scaling};
+  top_wall_drag = scene.walls.drag_factor * stokes_force_coefficient_sum(p, p.top_begin(), p.size(), fluid);
 
   health.min_gap = 0.3 * std::accumulate(p.mass.begin(), p.mass.begin() + n, 0.0) / sys.box.lx;
   health.max_overlap_fraction = 0.2;
@@ -180,43 +206,104 @@ void Replica::Impl::swell_to(double t) {
   }
 }
 
+// Every force on the current configuration: contacts, gravity, the fluid's
+// drag when it is an explicit force (inertial dynamics), the preparation's
+// background damping; then the particles' total force on the top wall.
+template <class Law, class Observer>
+void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
+  auto& p = sys.p;
+  sys.zero_forces();
+  sys.add_contact_forces(law_now, std::forward<Observer>(observe));
+  add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
+  if (with_fluid && !overdamped) add_stokes_drag(p, flow(), fluid);
+  if (damping > 0 && !overdamped) add_background_damping(p, damping, walls.vy_top, walls.y_bottom, walls.gap());
+  walls.collect_top_force(p);
+}
+
+// Time, strains and the top wall's x-shift over one step at the drive's rate.
+// Steady: increments of gamma_dot dt; oscillatory: the exact gamma(t), so the
+// phase does not drift over thousands of periods, and the wall moves by the
+// strain increment times the gap.
+void Replica::Impl::advance_clock() {
+  const double gap = walls.gap();
+  if (!shearing) {
+    time += dt;
+  } else if (drive.kind == DriveKind::steady) {
+    walls.x_shift += shear_rate * gap * dt;
+    strain += shear_rate * dt;
+    accumulated = strain;
+    time += dt;
+  } else {
+    time += dt;
+    const double next = drive.strain(time);
+    walls.x_shift += (next - strain) * gap;
+    strain = next;
+    accumulated = drive.accumulated_strain(time);
+    shear_rate = drive.shear_rate(time);
+  }
+}
+
 template <class Law, class Observer>
 void Replica::Impl::step_once(const Law& law_now, Observer&& observe) {
+  if (overdamped)
+    step_overdamped(law_now, std::forward<Observer>(observe));
+  else
+    step_inertial(law_now, std::forward<Observer>(observe));
+  ++step_count;
+  ++counters.steps;
+  counters.particle_steps += static_cast<std::int64_t>(sys.p.n_flowing);
+}
+
+// Kick-drift-kick; the top wall has a mass and, while preparing, a drag.
+template <class Law, class Observer>
+void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe) {
   auto& p = sys.p;
   const double h = 0.5 * dt, lx = sys.box.lx;
   const double wall_drag = damping * walls.mass_top;
   if (!forces_valid) {
     walls.place(p, sys.box, shear_rate * walls.gap());
     sys.rebuild(strain, walls.y_bottom, Law::needs_history);
-    sys.zero_forces();
-    sys.add_contact_forces(law_now);
-    add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
-    if (damping > 0) add_background_damping(p, damping, walls.vy_top, walls.y_bottom, walls.gap());
-    walls.collect_top_force(p);
+    compute_forces(law_now, NoContactObserver{});
     forces_valid = true;
   }
   kick(p, h);
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
   drift(p, sys.box, dt);
   walls.y_top += dt * walls.vy_top;
-  const double u_top = shear_rate * walls.gap();
-  walls.x_shift += u_top * dt;
-  strain += shear_rate * dt;
-  time += dt;
-  walls.place(p, sys.box, u_top);
+  advance_clock();
+  walls.place(p, sys.box, shear_rate * walls.gap());
   if (sys.rebuild_if_needed(strain, walls.y_bottom, Law::needs_history)) ++counters.list_builds;
-
-  sys.zero_forces();
-  sys.add_contact_forces(law_now, std::forward<Observer>(observe));
-  add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
-  if (damping > 0) add_background_damping(p, damping, walls.vy_top, walls.y_bottom, walls.gap());
-  walls.collect_top_force(p);
-
+  compute_forces(law_now, std::forward<Observer>(observe));
   kick(p, h);
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
-  ++step_count;
-  ++counters.steps;
-  counters.particle_steps += static_cast<std::int64_t>(p.n_flowing);
+}
+
+// Forward Euler on positions with velocities from force balance. The step
+// ends with velocities that balance the forces of the configuration it ends
+// in (what a sample sees); the next step moves with them. The tangential
+// springs advance with the velocities of the step just taken.
+template <class Law, class Observer>
+void Replica::Impl::step_overdamped(const Law& law_now, Observer&& observe) {
+  auto& p = sys.p;
+  const double lx = sys.box.lx;
+  auto solve = [&] {
+    overdamped_velocities(p, flow(), fluid);
+    walls.vy_top = hold_top ? 0.0 : walls.net_force_y(lx) / top_wall_drag;
+  };
+  if (!forces_valid) {
+    walls.place(p, sys.box, shear_rate * walls.gap());
+    sys.rebuild(strain, walls.y_bottom, Law::needs_history);
+    compute_forces(law_now, NoContactObserver{});
+    solve();
+    forces_valid = true;
+  }
+  drift(p, sys.box, dt);
+  walls.y_top += dt * walls.vy_top;
+  advance_clock();
+  walls.place(p, sys.box, shear_rate * walls.gap());
+  if (sys.rebuild_if_needed(strain, walls.y_bottom, Law::needs_history)) ++counters.list_builds;
+  compute_forces(law_now, std::forward<Observer>(observe));
+  solve();
 }
 
 void Replica::Impl::run_steps(std::int64_t n, bool record_last) {
@@ -276,14 +363,19 @@ void Replica::prepare() {
                            "raise preparation.max_time or preparation.damping", m.step_count);
   }
   m.damping = 0.0;
-  m.shear_rate = m.scene.drive.inertial_number;  // <d> = rho = P = 1
-  // Start from the affine profile u = gamma_dot (y - y_bot): otherwise momentum
-  // must diffuse down from the top wall, a transient of strain ~ H/<d>.
-  auto& p = m.sys.p;
-  for (std::size_t i = 0; i < p.n_flowing; ++i) p.vx[i] += m.shear_rate * (p.y[i] - m.walls.y_bottom);
-  m.walls.place(p, m.sys.box, m.shear_rate * m.walls.gap());  // the top row moves with the flow too
+  m.shearing = true;
   m.time = 0.0;
   m.strain = 0.0;
+  m.accumulated = 0.0;
+  m.shear_rate = m.drive.shear_rate(0.0);
+  auto& p = m.sys.p;
+  // Inertial: start from the affine profile u = gamma_dot (y - y_bot);
+  // otherwise momentum must diffuse down from the top wall, a transient of
+  // strain ~ H/<d>. Overdamped velocities follow from force balance in the
+  // imposed flow at the first step.
+  if (!m.overdamped)
+    for (std::size_t i = 0; i < p.n_flowing; ++i) p.vx[i] += m.shear_rate * (p.y[i] - m.walls.y_bottom);
+  m.walls.place(p, m.sys.box, m.shear_rate * m.walls.gap());  // the top row moves with the flow too
   m.forces_valid = false;
   m.prepared = true;
 }
@@ -291,17 +383,31 @@ void Replica::prepare() {
 void Replica::shear_to(double target, const std::function<void(const Sample&)>& on_sample) {
   auto& m = *impl_;
   if (!m.prepared) prepare();
-  const double per_step = m.shear_rate * m.dt;
-  const std::int64_t per_sample =
-      std::max<std::int64_t>(1, std::llround(m.scene.sampling.every_strain / per_step));
-  std::int64_t remaining = static_cast<std::int64_t>(std::ceil((target - m.strain) / per_step - 1e-9));
-  while (remaining > 0) {
-    const std::int64_t k = std::min(per_sample, remaining);
-    m.run_steps(k, true);
-    remaining -= k;
+  auto take_sample = [&] {
     const Sample s = m.measure(m.snapshot());
-    if (m.strain >= m.scene.sampling.start_strain - 1e-12) m.profiles.add(m.snapshot());
+    if (m.accumulated >= m.scene.sampling.start_strain - 1e-12) m.profiles.add(m.snapshot());
     if (on_sample) on_sample(s);
+  };
+  if (m.drive.kind == DriveKind::steady) {
+    const double per_step = m.shear_rate * m.dt;
+    const std::int64_t per_sample =
+        std::max<std::int64_t>(1, std::llround(m.scene.sampling.every_strain / per_step));
+    std::int64_t remaining = static_cast<std::int64_t>(std::ceil((target - m.strain) / per_step - 1e-9));
+    while (remaining > 0) {
+      const std::int64_t k = std::min(per_sample, remaining);
+      m.run_steps(k, true);
+      remaining -= k;
+      take_sample();
+    }
+  } else {
+    // Whole sampling intervals (T / per_period, a whole number of steps) until
+    // Gamma reaches the target; Gamma is exact, so the count is too.
+    const std::int64_t per_sample = m.time_step.steps_per_sample;
+    const double slack = 1e-9 * std::max(1.0, target);
+    while (m.accumulated < target - slack) {
+      m.run_steps(per_sample, true);
+      take_sample();
+    }
   }
 }
 
@@ -320,7 +426,7 @@ Sample Replica::sample() const {
     scratch.add_contact_forces(l, ContactRecorder{&rec});
   }, m.law);
   w.collect_top_force(scratch.p);
-  return m.measure(Snapshot{scratch.p, scratch.box, w, rec, m.shear_rate});
+  return m.measure(Snapshot{scratch.p, scratch.box, w, rec, m.shear_rate, !m.overdamped});
 }
 
 Profiles Replica::profiles() const { return impl_->profiles.result(); }
@@ -333,7 +439,7 @@ ParticleState Replica::state() const {
   s.y_bottom = m.walls.y_bottom;
   s.y_top = m.walls.y_top;
   s.time = m.time;
-  s.strain = m.strain;
+  s.strain = m.accumulated;
   s.step = m.step_count;
   std::vector<std::size_t> order(p.size());
   std::iota(order.begin(), order.end(), 0);
@@ -356,6 +462,6 @@ ParticleState Replica::state() const {
 const RunCounters& Replica::counters() const { return impl_->counters; }
 const Scene& Replica::scene() const { return impl_->scene; }
 double Replica::time_step() const { return impl_->dt; }
-double Replica::strain() const { return impl_->strain; }
+double Replica::strain() const { return impl_->accumulated; }
 
 }  // namespace rheo2d

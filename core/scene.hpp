@@ -11,6 +11,13 @@ namespace rheo2d {
 
 enum class SizeKind { mono, bidisperse, flat };
 enum class GravityKind { none, constant, linear };
+enum class DynamicsKind { inertial, overdamped };
+enum class FluidKind { none, stokes };
+// Stokes force prefactor K_F: 3 pi eta_f (source: lengths in <d>, no size
+// dependence) or 3 pi eta_f d_i (diameter). See core/fluid/stokes_drag.hpp.
+enum class DragScaling { source, diameter };
+enum class DriveKind { steady, oscillatory };
+enum class RateControl { inertial_number, viscous_number };
 
 struct SizeSpec {
   SizeKind kind = SizeKind::bidisperse;
@@ -42,14 +49,50 @@ struct CellSpec {
 };
 
 struct WallSpec {
-  double top_mass_factor = 1.0;  // top-wall mass / mass of its own row of particles
+  double top_mass_factor = 1.0;  // top-wall mass / mass of its own row of particles (inertial)
+  // Overdamped: the top wall moves in y at v = (F_y - P L_x) / xi with
+  // xi = drag_factor * (sum of its particles' Stokes force coefficients), so at
+  // 1 it relaxes like a row of particles: stable at the particles' time step
+  // and fast against the flow (its response time ~ H t_v << 1 / gamma_dot).
+  double drag_factor = 1.0;
   bool operator==(const WallSpec&) const = default;
 };
 
+// How the particles move between contacts.
+//   inertial:   Newton's equations, velocity Verlet (dry granular media; with
+//               fluid.kind = "stokes" the drag is an explicit force).
+//   overdamped: no inertia; each step solves force and torque balance
+//               F_drag(u, omega) + sum f = 0 for u and omega (suspensions).
+struct DynamicsSpec {
+  DynamicsKind kind = DynamicsKind::inertial;
+  bool operator==(const DynamicsSpec&) const = default;
+};
+
+// The unresolved fluid (PHYSICS.md section 3): the imposed linear shear flow
+// u_inf = gamma_dot(t) (y - y_bot) x_hat, omega_inf = -gamma_dot / 2, acting
+// through Stokes drag (core/fluid/stokes_drag.hpp) and optional lubrication.
+struct FluidSpec {
+  FluidKind kind = FluidKind::none;
+  double viscosity = 1.0;  // eta_f in units sqrt(rho P) <d>; overdamped: sets the time unit eta_f / P
+  DragScaling drag_scaling = DragScaling::source;
+  bool lubrication = false;            // pair lubrication (off by default, as in the source)
+  double lubrication_regularisation = 0.05;  // delta in <d>: forces ~ 1 / (h + delta)
+  bool operator==(const FluidSpec&) const = default;
+};
+
 struct DriveSpec {
-  // Steady plane shear: the top wall moves at U = gamma_dot * H (bottom fixed),
-  // so gamma_dot = U/H stays as set while the gap H breathes under pressure.
+  // Plane shear: the top wall moves at U = gamma_dot(t) * H (bottom fixed), so
+  // gamma_dot = U/H stays as set while the gap H breathes under pressure.
+  // steady:      gamma_dot constant.
+  // oscillatory: gamma(t) = amplitude sin(omega t), gamma_dot = gamma_dot0 cos(omega t),
+  //              gamma_dot0 = omega * amplitude; the numbers below are then the
+  //              shear-rate-weighted ones, J' = eta_f gamma_dot0 pi / (4 P) and
+  //              I' = gamma_dot0 (pi / 4) <d> / sqrt(P / rho).
+  DriveKind kind = DriveKind::steady;
+  RateControl control = RateControl::inertial_number;  // which number sets gamma_dot
   double inertial_number = 0.1;  // I = gamma_dot <d> / sqrt(P/rho)
+  double viscous_number = 0.01;  // J = eta_f gamma_dot / P (needs a fluid)
+  double amplitude = 0.1;        // oscillatory strain amplitude gamma_0
   bool operator==(const DriveSpec&) const = default;
 };
 
@@ -60,7 +103,8 @@ struct GravitySpec {
 };
 
 struct IntegrationSpec {
-  double dt_over_tc = 0.02;    // dt / t_c of the lightest (small-small) pair
+  double dt_over_tc = 0.02;    // inertial: dt / t_c of the lightest (small-small) pair
+  double dt_over_tv = 0.05;    // overdamped: dt / t_v, t_v = K_F / k_n the spring-drag relaxation time
   double skin = 0.3;           // Verlet skin in <d>
   int reorder_every = 20;      // reorder particles in cell order every n list builds (0: never)
   int health_every = 200;      // numerical health check every n steps
@@ -77,9 +121,12 @@ struct PreparationSpec {
 };
 
 struct SamplingSpec {
-  double total_strain = 10.0;   // shear strain to run after preparation
+  // Strains are accumulated, Gamma = int |gamma_dot| dt (= gamma for steady
+  // shear; 4 gamma_0 per period for oscillatory shear).
+  double total_strain = 10.0;   // strain to run after preparation
   double start_strain = 3.0;    // steady-state averages start here
-  double every_strain = 0.02;   // time-series sample interval in strain
+  double every_strain = 0.02;   // steady drive: time-series sample interval in strain
+  int per_period = 40;          // oscillatory drive: samples per period (evenly in time)
   double bin_width = 1.0;       // profile bin width in <d>
   double wall_margin = 2.0;     // bulk = gap minus this distance from each wall line
   bool operator==(const SamplingSpec&) const = default;
@@ -91,6 +138,8 @@ struct Scene {
   ContactSpec contact;
   CellSpec cell;
   WallSpec walls;
+  DynamicsSpec dynamics;
+  FluidSpec fluid;
   DriveSpec drive;
   GravitySpec gravity;
   IntegrationSpec integration;

@@ -1,6 +1,6 @@
 #pragma once
-// Time-step limits of the explicit inertial integrator, used by the scene
-// validator and the kernel alike.
+// Time-step limits of the explicit integrators (inertial and overdamped), used
+// by the scene validator and the kernel alike.
 #include <cmath>
 #include <numbers>
 #include <cstdlib>
@@ -76,6 +76,24 @@ inline double verlet_step_limit(double mass, double kn, double kt_over_kn, doubl
   const double omega2 = 2.0 * max_contacts * kn * (1.0 + 3.0 * kt_over_kn) / mass;
   const double b = contact_damping_ratio(restitution, clamped);
   return 2.0 * (std::sqrt(1.0 + b * b) - b) / std::sqrt(omega2);
+}
+
+// Largest stable forward-Euler step of overdamped dynamics, u = F / K, for a
+// disc of Stokes force coefficient K_F and torque coefficient K_T held by up
+// to `max_contacts` springs. A normal spring relaxes at rate k_n / K_F per
+// particle; a tangential one acts on the contact point, whose mobility is
+// 1/K_F + r^2/K_T (translation plus rotation). Gershgorin on the mobility-
+// weighted stiffness bounds the fastest rate by
+//   lambda <= 2 Z [k_n / K_F + k_t (1/K_F + r^2/K_T)],
+// and Euler is stable for lambda dt < 2. With the source drag (K_F = 3 pi
+// eta_f, K_T = pi eta_f d^2) this is dt <= t_v / (Z (1 + 1.75 k_t/k_n)),
+// t_v = K_F / k_n: 0.089 t_v for k_t = k_n/2, Z = 6; 0.167 t_v frictionless.
+inline double overdamped_step_limit(double force_coeff, double torque_coeff, double radius, double kn,
+                                    double kt_over_kn, bool frictional, int max_contacts = 6) {
+  const double kt = frictional ? kt_over_kn * kn : 0.0;
+  const double lambda =
+      2.0 * max_contacts * (kn / force_coeff + kt * (1.0 / force_coeff + radius * radius / torque_coeff));
+  return 2.0 / lambda;
 }
 
 }  // namespace rheo2d

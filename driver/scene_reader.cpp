@@ -25,6 +25,7 @@
 #include <tuple>
 
 #include "stability.hpp"
+#include "time_step.hpp"
 
 namespace rheo2d {
 
@@ -239,6 +240,16 @@ constexpr EnumName<SizeKind> size_kinds[] = {
 constexpr EnumName<GravityKind> gravity_kinds[] = {
     {"none", GravityKind::none}, {"constant", GravityKind::constant}, {"linear", GravityKind::linear}};
 
+constexpr EnumName<DynamicsKind> dynamics_kinds[] = {
+    {"inertial", DynamicsKind::inertial}, {"overdamped", DynamicsKind::overdamped}};
+constexpr EnumName<FluidKind> fluid_kinds[] = {{"none", FluidKind::none}, {"stokes", FluidKind::stokes}};
+constexpr EnumName<DragScaling> drag_scalings[] = {
+    {"source", DragScaling::source}, {"diameter", DragScaling::diameter}};
+constexpr EnumName<DriveKind> drive_kinds[] = {
+    {"steady", DriveKind::steady}, {"oscillatory", DriveKind::oscillatory}};
+constexpr EnumName<RateControl> rate_controls[] = {
+    {"inertial_number", RateControl::inertial_number}, {"viscous_number", RateControl::viscous_number}};
+
 template <class E, std::size_t N>
 std::vector<std::string> enum_names(const EnumName<E> (&names)[N]) {
   std::vector<std::string> v;
@@ -288,11 +299,35 @@ void visit_scene(S& s, V& v) {
   v.end_table();
 
   v.table("walls", "Rough walls: rows of glued particles; the top one carries the pressure P");
-  v.field("top_mass_factor", s.walls.top_mass_factor, above(0), "top-wall mass / mass of its own row of particles");
+  v.field("top_mass_factor", s.walls.top_mass_factor, above(0),
+          "inertial: top-wall mass / mass of its own row of particles");
+  v.field("drag_factor", s.walls.drag_factor, above(0),
+          "overdamped: top-wall drag / sum of its particles' Stokes force coefficients");
   v.end_table();
 
-  v.table("drive", "Steady plane shear at imposed pressure: the top wall moves at U = gamma_dot H");
+  v.table("dynamics", "Equations of motion between contacts");
+  v.choice("kind", s.dynamics.kind, dynamics_kinds,
+           "inertial (Newton, velocity Verlet) or overdamped (force balance with the fluid's drag each step)");
+  v.end_table();
+
+  v.table("fluid", "The unresolved fluid: an imposed linear shear flow acting through Stokes drag");
+  v.choice("kind", s.fluid.kind, fluid_kinds, "none (dry) or stokes (drag of PHYSICS.md section 3; overdamped needs it)");
+  v.field("viscosity", s.fluid.viscosity, above(0),
+          "eta_f in sqrt(rho P) <d>; overdamped: only sets the time unit eta_f / P");
+  v.choice("drag_scaling", s.fluid.drag_scaling, drag_scalings,
+           "Stokes force prefactor: source = 3 pi eta_f for every size, diameter = 3 pi eta_f d_i");
+  v.field("lubrication", s.fluid.lubrication, "pair lubrication forces (PHYSICS.md section 3); off as in the source");
+  v.field("lubrication_regularisation", s.fluid.lubrication_regularisation, open_closed(0, 0.5),
+          "delta in <d>: lubrication forces ~ 1 / (h + delta)");
+  v.end_table();
+
+  v.table("drive", "Plane shear at imposed pressure: the top wall moves at U = gamma_dot(t) H");
+  v.choice("kind", s.drive.kind, drive_kinds,
+           "steady, or oscillatory gamma(t) = amplitude sin(omega t) (the numbers are then shear-rate weighted)");
+  v.choice("control", s.drive.control, rate_controls, "which number sets the shear rate");
   v.field("inertial_number", s.drive.inertial_number, open_closed(0, 1), "I = gamma_dot <d> / sqrt(P / rho)");
+  v.field("viscous_number", s.drive.viscous_number, open_closed(0, 10), "J = eta_f gamma_dot / P (needs a fluid)");
+  v.field("amplitude", s.drive.amplitude, open_closed(0, 100), "oscillatory: strain amplitude gamma_0");
   v.end_table();
 
   v.table("gravity", "Gravity along -y");
@@ -303,7 +338,9 @@ void visit_scene(S& s, V& v) {
 
   v.table("integration", "Velocity-Verlet time stepping and neighbour lists");
   v.field("dt_over_tc", s.integration.dt_over_tc, above(0),
-          "dt / t_c of the lightest (small-small) pair; at most the stability limit");
+          "inertial: dt / t_c of the lightest (small-small) pair; at most the stability limit");
+  v.field("dt_over_tv", s.integration.dt_over_tv, above(0),
+          "overdamped: dt / t_v, t_v = K_F / k_n of the smallest disc; at most the stability limit");
   v.field("skin", s.integration.skin, open_closed(0, 2), "Verlet-list skin in <d>");
   v.field("reorder_every", s.integration.reorder_every, at_least(0),
           "reorder particles in cell order every n list builds (0: never)");
@@ -321,11 +358,14 @@ void visit_scene(S& s, V& v) {
   v.field("max_time", s.preparation.max_time, above(0), "give up settling after this time, in <d> sqrt(rho/P)");
   v.end_table();
 
-  v.table("sampling", "What is measured during the sheared run; strains are gamma_dot t");
-  v.field("total_strain", s.sampling.total_strain, above(0), "shear strain to run after preparation");
+  v.table("sampling", "What is measured during the sheared run; strains are accumulated, int |gamma_dot| dt");
+  v.field("total_strain", s.sampling.total_strain, above(0), "strain to run after preparation");
   v.field("start_strain", s.sampling.start_strain, at_least(0),
           "steady-state averages start at this strain (< total_strain)");
-  v.field("every_strain", s.sampling.every_strain, above(0), "time-series sample interval in strain (<= total_strain)");
+  v.field("every_strain", s.sampling.every_strain, above(0),
+          "steady drive: time-series sample interval in strain (<= total_strain)");
+  v.field("per_period", s.sampling.per_period, closed(16, 1e6),
+          "oscillatory drive: samples per period, evenly spaced in time");
   v.field("bin_width", s.sampling.bin_width, above(0), "profile bin width in <d>");
   v.field("wall_margin", s.sampling.wall_margin, at_least(0), "bulk = gap minus this distance (in <d>) from each wall line");
   v.end_table();
@@ -521,7 +561,8 @@ class SceneReader {
                "'start_strain' = " + pretty(s.sampling.start_strain) + " must be below total_strain = " +
                    pretty(s.sampling.total_strain) + ": averaging would start after the run ends");
 
-    if (ok({"sampling.every_strain", "sampling.total_strain"}) && s.sampling.every_strain > s.sampling.total_strain)
+    if (ok({"sampling.every_strain", "sampling.total_strain", "drive.kind"}) && s.drive.kind == DriveKind::steady &&
+        s.sampling.every_strain > s.sampling.total_strain)
       error_on("sampling.every_strain",
                "'every_strain' = " + pretty(s.sampling.every_strain) + " must be at most total_strain = " +
                    pretty(s.sampling.total_strain) + ", or the run holds no sample");
@@ -531,26 +572,65 @@ class SceneReader {
                std::string("'g_star' must be > 0 with kind = \"") + std::string(enum_name(s.gravity.kind, gravity_kinds)) +
                    "\"; for no gravity set kind = \"none\"");
 
-    // Time step: the lightest particle, held by springs to equal partners,
-    // sets both t_c (pair reduced mass m/2) and the Verlet limit (mass m).
-    if (ok({"sizes", "contact.kn_over_P", "contact.kt_over_kn", "contact.restitution", "integration.dt_over_tc"})) {
-      const double m = std::numbers::pi * d.d_small * d.d_small / 4;
-      const double kn = s.contact.kn_over_P;
-      const double tc = collision_time(m / 2, kn);
-      const double limit = verlet_step_limit(m, kn, s.contact.kt_over_kn, s.contact.restitution, 6,
-                                             s.contact.clamp_normal);
-      const double dt = s.integration.dt_over_tc * tc;
-      if (dt > limit)
-        error_on("integration.dt_over_tc",
-                 "'dt_over_tc' = " + pretty(s.integration.dt_over_tc) + " puts the time step dt = " +
-                     sig(dt, 4) + " past the velocity-Verlet stability limit " + sig(limit, 4) +
-                     " (t_c = " + sig(tc, 4) + " for the small-small pair, kt_over_kn = " +
-                     pretty(s.contact.kt_over_kn) + ", restitution = " + pretty(s.contact.restitution) +
-                     "); the largest allowed dt_over_tc is " + floor_digits(limit / tc, 4) +
-                     ": use a smaller value (the limit in units of t_c does not depend on kn_over_P; "
-                     "a smaller kt_over_kn or a larger restitution raises it)");
+    // Dynamics, fluid and drive must describe one regime.
+    const bool overdamped = s.dynamics.kind == DynamicsKind::overdamped;
+    const bool wet = s.fluid.kind == FluidKind::stokes;
+    if (ok({"dynamics.kind", "fluid.kind"}) && overdamped && !wet)
+      error_on("fluid.kind", "overdamped dynamics moves the particles at the velocity where the fluid's drag "
+                             "balances their load: set fluid.kind = \"stokes\" (or dynamics.kind = \"inertial\" for a dry scene)");
+    if (ok({"dynamics.kind", "contact.restitution"}) && overdamped && s.contact.restitution < 1)
+      error_on("contact.restitution", "'restitution' = " + pretty(s.contact.restitution) +
+                                          " asks for a dashpot, but overdamped dynamics has no inertia for it to damp "
+                                          "(the drag dissipates): set restitution = 1.0");
+    if (ok({"dynamics.kind", "drive.control"}) && overdamped && s.drive.control == RateControl::inertial_number)
+      error_on("drive.control", "overdamped dynamics has no inertia, so the inertial number does not set its rate: "
+                                "use control = \"viscous_number\" with drive.viscous_number = J");
+    else if (ok({"fluid.kind", "drive.control"}) && !wet && s.drive.control == RateControl::viscous_number)
+      error_on("drive.control", "control = \"viscous_number\" needs a fluid (J = eta_f gamma_dot / P): set "
+                                "fluid.kind = \"stokes\", or use control = \"inertial_number\"");
+    if (ok({"fluid.lubrication", "fluid.kind"}) && s.fluid.lubrication && !wet)
+      error_on("fluid.lubrication", "lubrication is a fluid force: set fluid.kind = \"stokes\" or lubrication = false");
+
+    // Oscillatory sampling: PHYSICS.md section 5 measures only after >= 10
+    // periods or a strain of >= 10, whichever comes first, and the analysis
+    // needs whole periods.
+    if (s.drive.kind == DriveKind::oscillatory &&
+        ok({"drive.kind", "drive.amplitude", "sampling.start_strain", "sampling.total_strain"})) {
+      const double per_period = 4 * s.drive.amplitude;  // accumulated strain of one period
+      const double need = std::min(10 * per_period, 10.0);
+      if (s.sampling.start_strain < need * (1 - 1e-12))
+        error_on("sampling.start_strain",
+                 "'start_strain' = " + pretty(s.sampling.start_strain) + " starts measuring the oscillation too early: "
+                 "with amplitude " + pretty(s.drive.amplitude) + " (strain " + pretty(per_period) +
+                 " per period) it must be at least " + ceil_digits(need, 4) +
+                 ", the smaller of 10 periods and a strain of 10");
+      else if (s.sampling.total_strain - s.sampling.start_strain < per_period * (1 - 1e-12))
+        error_on("sampling.total_strain",
+                 "'total_strain' = " + pretty(s.sampling.total_strain) + " leaves no whole period after start_strain = " +
+                     pretty(s.sampling.start_strain) + " (one period is a strain of " + pretty(per_period) +
+                     "); use total_strain >= " + ceil_digits(s.sampling.start_strain + per_period, 4));
     }
 
+    // Time step: one function (core/time_step) for validator and kernel. The
+    // lightest particle, held by springs to equal partners, sets both the
+    // unit (t_c or t_v) and the stability limit.
+    const bool inertial = !overdamped;
+    const char* dt_key = inertial ? "integration.dt_over_tc" : "integration.dt_over_tv";
+    if (ok({"sizes", "contact", "dynamics", "fluid", "drive", "sampling.per_period", dt_key})) {
+      const TimeStep ts = choose_time_step(s, d.d_small);
+      const double fraction = inertial ? s.integration.dt_over_tc : s.integration.dt_over_tv;
+      if (ts.requested > ts.limit) {
+        std::string why = inertial ? "kt_over_kn = " + pretty(s.contact.kt_over_kn) +
+                                         ", restitution = " + pretty(s.contact.restitution)
+                                   : "kt_over_kn = " + pretty(s.contact.kt_over_kn) +
+                                         ", friction = " + pretty(s.contact.friction);
+        error_on(dt_key, "'" + std::string(dt_key).substr(12) + "' = " + pretty(fraction) +
+                             " puts the time step dt = " + sig(ts.requested, 4) + " past " + ts.limit_reason + " " +
+                             sig(ts.limit, 4) + " (" + ts.unit_name + " = " + sig(ts.unit, 4) +
+                             " for the smallest disc, " + why + "); the largest allowed value is " +
+                             floor_digits(ts.limit / ts.unit, 4) + ": use a smaller value");
+      }
+    }
     // The cell list needs at least three cells across the periodic direction,
     // each at least one interaction range (largest diameter + skin) wide.
     if (ok({"sizes", "integration.skin", "cell.width"})) {

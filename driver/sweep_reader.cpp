@@ -20,7 +20,8 @@
 
 #include "seeds.hpp"
 #include "size_distribution.hpp"
-#include "stability.hpp"
+#include "drive.hpp"
+#include "time_step.hpp"
 
 namespace rheo2d {
 namespace {
@@ -868,13 +869,15 @@ Sweep read_sweep_file(const std::string& path) {
 }
 
 double estimated_particle_steps(const Scene& scene) {
-  const double d_small = smallest_diameter(scene.sizes);
-  const double m_small = std::numbers::pi * d_small * d_small / 4;
-  const double dt = scene.integration.dt_over_tc * collision_time(0.5 * m_small, scene.contact.kn_over_P);
+  const TimeStep ts = choose_time_step(scene, smallest_diameter(scene.sizes));
   const auto& prep = scene.preparation;
   const double prep_time = std::max(prep.swell_time, std::min(prep.swell_time + settle_time_estimate, prep.max_time));
-  const double shear_steps = scene.sampling.total_strain / (scene.drive.inertial_number * dt);
-  return static_cast<double>(scene.cell.n_particles) * (prep_time / dt + shear_steps);
+  // Gamma grows at the mean |gamma_dot|: (2/pi) gamma_dot0 for an oscillation.
+  const ShearDrive drive = make_shear_drive(scene);
+  const double mean_rate =
+      drive.kind == DriveKind::steady ? drive.steady_rate : 2.0 / std::numbers::pi * drive.rate_scale();
+  const double shear_steps = scene.sampling.total_strain / (mean_rate * ts.dt);
+  return static_cast<double>(scene.cell.n_particles) * (prep_time / ts.dt + shear_steps);
 }
 
 std::string task_table(const Sweep& sweep) {

@@ -38,6 +38,8 @@
 #include <limits>
 #include <numbers>
 
+#include "scene.hpp"
+
 namespace rheo2d {
 
 // The imposed linear shear u_inf = gamma_dot (y - y_bot) x_hat: no slip on the
@@ -73,10 +75,9 @@ struct ForceTorque {
   double torque;
 };
 
-enum class DragScaling {
-  source,   // K_F = 3 pi eta_f: lengths in <d>, the force prefactor does not grow with size
-  diameter  // K_F = 3 pi eta_f d_i (ellipse: 6 pi eta_f a = 3 pi eta_f (2a))
-};
+// DragScaling (scene.hpp): source K_F = 3 pi eta_f: lengths in <d>, the force
+// prefactor does not grow with size; diameter K_F = 3 pi eta_f d_i (ellipse:
+// 6 pi eta_f a = 3 pi eta_f (2a)).
 
 struct StokesDragParams {
   double eta_f = 1;  // fluid viscosity, in units of P / gamma_dot-scale (reduced)

@@ -107,8 +107,10 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       }
     }
   }
-  // Fluctuations about the local mean flow at the particle's centre.
-  for (std::size_t i = 0; i < n; ++i) {
+  // Fluctuations about the local mean flow at the particle's centre. Without
+  // inertia (overdamped dynamics) velocity fluctuations carry no momentum
+  // flux: no kinetic stress, no temperature.
+  for (std::size_t i = 0; i < (s.inertial ? n : 0); ++i) {
     const std::size_t b = flow.bin(p.y[i]);
     const double dvx = p.vx[i] - flow.ux[b], dvy = p.vy[i] - flow.uy[b];
     for_each_strip(i, [&](std::size_t k, double, double w) {
@@ -157,8 +159,8 @@ Sample measure_sample(const Snapshot& s, double wall_margin, double bin_width) {
   out.z = b.centres[0] > 0 ? b.contacts_of_centres[0] / b.centres[0] : 0.0;
   out.z_nonrattler = b.nonrattlers[0] > 0 ? b.contacts_of_nonrattlers[0] / b.nonrattlers[0] : 0.0;
   out.rattler_fraction = b.centres[0] > 0 ? 1.0 - b.nonrattlers[0] / b.centres[0] : 0.0;
-  // <d> = 1 and rho = 1: I = gamma_dot / sqrt(pressure).
-  out.inertial_number = out.pressure > 0 ? s.shear_rate / std::sqrt(out.pressure * P) : 0.0;
+  // <d> = 1 and rho = 1: I = |gamma_dot| / sqrt(pressure).
+  out.inertial_number = out.pressure > 0 ? std::abs(s.shear_rate) / std::sqrt(out.pressure * P) : 0.0;
 
   double ke = 0;
   for (std::size_t i = 0; i < p.n_flowing; ++i) {
@@ -185,7 +187,7 @@ void ProfileAccumulator::add(const Snapshot& s) {
     for (int k = 0; k < bins_; ++k) dst[f][k] += src[f][k] / now.strip_area[k];
   ++n_;
   gap_sum_ += gap;
-  rate_sum_ += s.shear_rate;
+  rate_sum_ += std::abs(s.shear_rate);
   pressure_ = s.walls.pressure;
 }
 

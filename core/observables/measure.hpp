@@ -29,7 +29,8 @@ struct Snapshot {
   const Box& box;
   const ShearWalls& walls;
   const std::vector<ContactRecord>& contacts;
-  double shear_rate;
+  double shear_rate;      // gamma_dot now (signed under an oscillatory drive)
+  bool inertial = true;   // false: overdamped, no kinetic stress
 };
 
 // The local mean flow: mass-weighted mean velocity in bins of about

@@ -4,8 +4,10 @@ namespace rheo2d {
 
 const std::vector<Column>& sample_columns() {
   static const std::vector<Column> columns = {
-      {"time", "sqrt(rho d^2/P)", &Sample::time},
+      {"time", "sqrt(rho d^2/P) (overdamped: eta_f/P)", &Sample::time},
       {"strain", "1", &Sample::strain},
+      {"shear_strain", "1", &Sample::shear_strain},
+      {"shear_rate", "1/time", &Sample::shear_rate},
       {"gap", "d", &Sample::gap},
       {"wall_pressure", "P", &Sample::wall_pressure},
       {"wall_shear", "P", &Sample::wall_shear},
@@ -21,6 +23,7 @@ const std::vector<Column>& sample_columns() {
       {"z_nonrattler", "1", &Sample::z_nonrattler},
       {"rattler_fraction", "1", &Sample::rattler_fraction},
       {"inertial_number", "1", &Sample::inertial_number},
+      {"viscous_number", "1", &Sample::viscous_number},
       {"theta_yy", "1", &Sample::theta_yy},
       {"kinetic_energy", "P d^2", &Sample::kinetic_energy},
   };

@@ -12,7 +12,9 @@ namespace rheo2d {
 // imposed P; "shear" is the shear stress with the sign that makes mu > 0 when
 // the top wall moves in +x.
 struct Sample {
-  double time = 0, strain = 0;      // time since shear start, accumulated strain
+  double time = 0, strain = 0;      // time since shear start, accumulated strain Gamma = int |gamma_dot| dt
+  double shear_strain = 0;          // gamma(t), signed (oscillatory: amplitude sin(omega t))
+  double shear_rate = 0;            // gamma_dot(t)
   double gap = 0;                   // H = y_top - y_bot (wall-particle centre lines)
   double wall_pressure = 0;         // y-force of particles on top wall / L_x
   double wall_shear = 0;            // -x-force of particles on top wall / L_x
@@ -24,8 +26,9 @@ struct Sample {
   double z = 0;                     // contacts per bulk particle
   double z_nonrattler = 0;          // over bulk particles with >= 2 contacts
   double rattler_fraction = 0;
-  double inertial_number = 0;       // gamma_dot <d> / sqrt(pressure / rho), bulk pressure
-  double theta_yy = 0;              // T_yy / P over the bulk
+  double inertial_number = 0;       // |gamma_dot| <d> / sqrt(pressure / rho), bulk pressure
+  double viscous_number = 0;        // eta_f |gamma_dot| / pressure (0 without a fluid)
+  double theta_yy = 0;              // T_yy / P over the bulk (0 when overdamped)
   double kinetic_energy = 0;        // total, flowing particles, per particle
   std::int64_t step = 0;
 };

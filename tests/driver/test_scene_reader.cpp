@@ -187,7 +187,7 @@ TEST(SceneReader, TimeStepPastTheStabilityLimitIsAnError) {
   EXPECT_TRUE(contains(e.message, "use a smaller value"));
 
   // The largest value the message offers must itself be accepted.
-  const std::string tag = "the largest allowed dt_over_tc is ";
+  const std::string tag = "the largest allowed value is ";
   const auto at = e.message.find(tag);
   ASSERT_NE(at, std::string::npos) << e.message;
   const double offered = std::stod(e.message.substr(at + tag.size()));
@@ -327,14 +327,26 @@ TEST(SceneReader, RoundTripOfANonDefaultScene) {
   Scene s;
   s.name = "round \"trip\" \\ test\n\xCF\x86";  // quotes, backslash, newline, UTF-8 phi
   s.sizes = {SizeKind::flat, 1.7, 0.35, 0.3};
-  s.contact = {123456.789, 0.1 + 0.2, 0.7, 1.0 / 3.0, false};
+  s.contact = {123456.789, 0.1 + 0.2, 1.0, 1.0 / 3.0, false};
   s.cell = {2345, 51.25, 0.33};
   s.walls.top_mass_factor = 2.5;
-  s.drive.inertial_number = 1e-3;
+  s.walls.drag_factor = 0.75;
+  s.dynamics.kind = DynamicsKind::overdamped;
+  s.fluid = {FluidKind::stokes, 0.3, DragScaling::diameter, true, 0.07};
+  s.drive = {DriveKind::oscillatory, RateControl::viscous_number, 1e-3, 0.05, 0.25};
   s.gravity = {GravityKind::linear, 0.123456789012345};
-  s.integration = {0.015, 0.45, 7, 333};
+  s.integration.dt_over_tc = 0.015;
+  s.integration.dt_over_tv = 0.0625;
+  s.integration.skin = 0.45;
+  s.integration.reorder_every = 7;
+  s.integration.health_every = 333;
   s.preparation = {0.0, 3.5e-11, 1234.5};
-  s.sampling = {20.0, 4.5, 0.01, 0.5, 3.0};
+  s.sampling.total_strain = 20.0;
+  s.sampling.start_strain = 10.5;
+  s.sampling.every_strain = 0.01;
+  s.sampling.per_period = 64;
+  s.sampling.bin_width = 0.5;
+  s.sampling.wall_margin = 3.0;
 
   const std::string text = scene_to_toml(s);
   const Scene back = read_scene_string(text, "roundtrip");

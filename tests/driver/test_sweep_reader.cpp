@@ -404,7 +404,7 @@ values = [0.1]
   expect_at(errs[0], text, "\"drive.inertial_numbr\"");
   EXPECT_EQ(errs[0].message, "'drive.inertial_numbr' is not a scene key; did you mean 'drive.inertial_number'?");
   EXPECT_TRUE(contains(errs[1].message, "'friction' is not a scene key; did you mean 'contact.friction'?"));
-  EXPECT_TRUE(contains(errs[2].message, "'drive' is not a scene key but a table; sweep one of its keys: drive.inertial_number"));
+  EXPECT_TRUE(contains(errs[2].message, "'drive' is not a scene key but a table; sweep one of its keys: drive.kind, drive.control, drive.inertial_number"));
   EXPECT_TRUE(contains(errs[3].message, "did you mean 'contact.friction'?"));
 }
 
@@ -617,7 +617,7 @@ TEST(SweepReader, InlineSceneErrorsAreNamedUnderScene) {
                        "a scene key is swept with [[sweep.axis]] (key = \"contact.friction\")"));
   EXPECT_TRUE(contains(only_error(std::string("[sweep]\n[[sweep.axis]]\nkey = \"kind\"\nvalues = [\"mono\"]\n") +
                                   kInlineScene).message,
-                       "did you mean one of 'sizes.kind', 'gravity.kind'?"));
+                       "did you mean one of 'sizes.kind', 'dynamics.kind', 'fluid.kind', 'drive.kind', 'gravity.kind'?"));
 }
 
 TEST(SweepReader, AllErrorsAreCollectedAndThrownOnce) {

@@ -1,0 +1,50 @@
+#include "time_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "drive.hpp"
+#include "fluid/stokes_drag.hpp"
+#include "stability.hpp"
+
+namespace rheo2d {
+
+TimeStep choose_time_step(const Scene& s, double d_small) {
+  const double P = 1.0;
+  const double kn = s.contact.kn_over_P * P;
+  const double m = std::numbers::pi * d_small * d_small / 4.0;  // rho = 1
+  const StokesDragParams fluid{s.fluid.viscosity, s.fluid.drag_scaling};
+  const DiscDrag drag = DiscDrag::make(fluid, d_small);
+  TimeStep ts;
+  if (s.dynamics.kind == DynamicsKind::inertial) {
+    ts.unit = collision_time(0.5 * m, kn);
+    ts.unit_name = "t_c";
+    ts.requested = s.integration.dt_over_tc * ts.unit;
+    ts.limit = verlet_step_limit(m, kn, s.contact.kt_over_kn, s.contact.restitution, 6, s.contact.clamp_normal);
+    ts.limit_reason = "the velocity-Verlet stability limit";
+    if (s.fluid.kind == FluidKind::stokes) {
+      const double drag_limit = m / drag.force_coeff;
+      if (drag_limit < ts.limit) {
+        ts.limit = drag_limit;
+        ts.limit_reason = "the explicit Stokes-drag limit m / K_F of the smallest disc";
+      }
+    }
+  } else {
+    ts.unit = drag.force_coeff / kn;
+    ts.unit_name = "t_v";
+    ts.requested = s.integration.dt_over_tv * ts.unit;
+    ts.limit = overdamped_step_limit(drag.force_coeff, drag.torque_coeff, 0.5 * d_small, kn,
+                                     s.contact.kt_over_kn, s.contact.friction > 0);
+    ts.limit_reason = "the overdamped (forward-Euler) stability limit";
+  }
+  ts.dt = ts.requested;
+  if (s.drive.kind == DriveKind::oscillatory) {
+    const double interval = make_shear_drive(s).oscillation.period() / s.sampling.per_period;
+    ts.steps_per_sample = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(interval / ts.requested - 1e-9)));
+    ts.dt = interval / static_cast<double>(ts.steps_per_sample);
+  }
+  return ts;
+}
+
+}  // namespace rheo2d

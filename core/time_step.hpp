@@ -1,0 +1,38 @@
+#pragma once
+// The time step a scene runs at, and the limit it must respect: one function
+// for the kernel and the scene validator, so a scene the validator accepts is
+// exactly one the kernel runs.
+//   inertial:   dt = dt_over_tc * t_c, t_c = pi sqrt(m_ij / k_n) of the
+//               lightest (small-small) pair; limit: velocity Verlet
+//               (verlet_step_limit) and, with a fluid, the explicit drag
+//               (K_F dt / m < 1 for the smallest disc, half the Euler bound
+//               for a velocity-dependent force in kick-drift-kick).
+//   overdamped: dt = dt_over_tv * t_v, t_v = K_F / k_n the spring-drag
+//               relaxation time of the smallest disc (3 pi eta_f / k_n for the
+//               source drag); limit: overdamped_step_limit.
+// An oscillatory drive then shortens dt (never lengthens it) so that a
+// sampling interval, T / per_period, is a whole number of steps: samples fall
+// on period boundaries and the per-period integrals of the analysis are exact
+// for the linear response (observables/oscillatory.hpp).
+#include <cstdint>
+#include <string>
+
+#include "scene.hpp"
+
+namespace rheo2d {
+
+struct TimeStep {
+  double dt = 0;             // the step the kernel takes
+  double limit = 0;          // the largest stable step for this scene
+  double unit = 0;           // t_c or t_v, what the scene's dt fraction is of
+  double requested = 0;      // dt_over_* x unit, before the oscillatory rounding
+  std::string unit_name;     // "t_c" or "t_v"
+  std::string limit_reason;  // which bound sets `limit`, for messages
+  std::int64_t steps_per_sample = 0;  // oscillatory: steps per sampling interval; 0 for steady
+};
+
+// d_small: the smallest flowing diameter (from the scene's distribution in the
+// validator, from the draw in the kernel; they agree for mono/bidisperse).
+TimeStep choose_time_step(const Scene& scene, double d_small);
+
+}  // namespace rheo2d
