@@ -27,9 +27,10 @@ struct Replica::Impl {
   RandomStream rng;
   PairSystem sys;
   ShearWalls walls;
-  AnyContactLaw law;
+  AnyContactLaw law, preparation_law;  // the tangential spring integrates with its phase's dt
   ShearDrive drive;
-  TimeStep time_step;
+  TimeStep time_step, preparation_step;
+  bool preparing = false;  // inertial, dry, damped settling whatever the scene's dynamics
   StokesDragParams fluid;
   bool with_fluid = false, overdamped = false;
   double top_wall_drag = 0;  // overdamped: xi in v_y = (F_y - P L_x) / xi
@@ -141,8 +142,10 @@ void Replica::Impl::set_up() {
   // scene validator).
   const double d_small = *std::min_element(flow.diameter.begin(), flow.diameter.end());
   time_step = choose_time_step(scene, d_small);
+  preparation_step = preparation_time_step(scene, d_small);
   dt = time_step.dt;
   law = select_contact_law(scene.contact, P, dt);
+  preparation_law = select_contact_law(scene.contact, P, preparation_step.dt);
   drive = make_shear_drive(scene);
   overdamped = scene.dynamics.kind == DynamicsKind::overdamped;
   with_fluid = scene.fluid.kind == FluidKind::stokes;
@@ -215,8 +218,8 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   sys.zero_forces();
   sys.add_contact_forces(law_now, std::forward<Observer>(observe));
   add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
-  if (with_fluid && !overdamped) add_stokes_drag(p, flow(), fluid);
-  if (damping > 0 && !overdamped) add_background_damping(p, damping, walls.vy_top, walls.y_bottom, walls.gap());
+  if (with_fluid && !overdamped && !preparing) add_stokes_drag(p, flow(), fluid);
+  if (damping > 0) add_background_damping(p, damping, walls.vy_top, walls.y_bottom, walls.gap());
   walls.collect_top_force(p);
 }
 
@@ -245,7 +248,7 @@ void Replica::Impl::advance_clock() {
 
 template <class Law, class Observer>
 void Replica::Impl::step_once(const Law& law_now, Observer&& observe) {
-  if (overdamped)
+  if (overdamped && !preparing)
     step_overdamped(law_now, std::forward<Observer>(observe));
   else
     step_inertial(law_now, std::forward<Observer>(observe));
@@ -321,7 +324,7 @@ void Replica::Impl::run_steps(std::int64_t n, bool record_last) {
             check_health();
         }
       },
-      law);
+      preparing ? preparation_law : law);
 }
 
 void Replica::Impl::check_health() const {
@@ -339,6 +342,8 @@ void Replica::prepare() {
   const auto& prep = m.scene.preparation;
   m.shear_rate = 0.0;
   m.damping = prep.damping;
+  m.preparing = true;
+  m.dt = m.preparation_step.dt;
   m.forces_valid = false;
   const std::int64_t chunk = 200;
   const double lx = m.sys.box.lx;
@@ -363,6 +368,8 @@ void Replica::prepare() {
                            "raise preparation.max_time or preparation.damping", m.step_count);
   }
   m.damping = 0.0;
+  m.preparing = false;
+  m.dt = m.time_step.dt;
   m.shearing = true;
   m.time = 0.0;
   m.strain = 0.0;

@@ -47,4 +47,12 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
   return ts;
 }
 
+TimeStep preparation_time_step(const Scene& scene, double d_small) {
+  Scene dry = scene;
+  dry.dynamics.kind = DynamicsKind::inertial;
+  dry.fluid.kind = FluidKind::none;
+  dry.drive.kind = DriveKind::steady;
+  return choose_time_step(dry, d_small);
+}
+
 }  // namespace rheo2d

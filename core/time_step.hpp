@@ -35,4 +35,9 @@ struct TimeStep {
 // validator, from the draw in the kernel; they agree for mono/bidisperse).
 TimeStep choose_time_step(const Scene& scene, double d_small);
 
+// The step of the preparation, which is the same for every scene: inertial
+// settling with background damping, dry (no fluid forces), so the step is
+// choose_time_step of the scene made inertial, dry and steady.
+TimeStep preparation_time_step(const Scene& scene, double d_small);
+
 }  // namespace rheo2d

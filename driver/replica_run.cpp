@@ -8,6 +8,7 @@
 #include <ctime>
 
 #include "block_average.hpp"
+#include "drive.hpp"
 #include "version.hpp"
 
 namespace rheo2d {
@@ -24,6 +25,18 @@ std::string host_name() {
   if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
   return buf;
 }
+
+namespace {
+std::string drive_description(const Scene& s) {
+  const bool by_i = s.drive.control == RateControl::inertial_number;
+  const bool osc = s.drive.kind == DriveKind::oscillatory;
+  std::string d = std::string(by_i ? "I" : "J") + (osc ? "' = " : " = ") +
+                  std::to_string(by_i ? s.drive.inertial_number : s.drive.viscous_number);
+  if (osc) d += ", oscillatory, amplitude " + std::to_string(s.drive.amplitude);
+  d += s.dynamics.kind == DynamicsKind::overdamped ? ", overdamped" : ", inertial";
+  return d;
+}
+}  // namespace
 
 // Mean and blocked standard error of every sample column over the window.
 std::map<std::string, std::pair<double, double>> summarise_samples(const std::vector<Sample>& samples,
@@ -64,6 +77,50 @@ std::map<std::string, std::pair<double, double>> summarise_samples(const std::ve
   return out;
 }
 
+void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
+                     std::map<std::string, std::pair<double, double>>& summary,
+                     std::vector<OscillatoryPeriod>& periods) {
+  const bool wet = scene.fluid.kind == FluidKind::stokes;
+  const double eta_unit = wet ? scene.fluid.viscosity : 1.0;
+  const ShearDrive drive = make_shear_drive(scene);
+  periods.clear();
+  if (drive.kind == DriveKind::steady) {
+    if (!wet) return;
+    // gamma_dot is constant, so eta / eta_f is <shear> / (eta_f gamma_dot), error likewise.
+    const double scale = 1.0 / (eta_unit * drive.steady_rate);
+    for (auto [from, to] : {std::pair{"shear", "viscosity"}, std::pair{"wall_shear", "wall_viscosity"}})
+      if (auto it = summary.find(from); it != summary.end())
+        summary[to] = {it->second.first * scale, it->second.second * scale};
+    return;
+  }
+  std::vector<double> t, sigma, pressure;
+  for (const Sample& s : samples) {
+    t.push_back(s.time);
+    sigma.push_back(s.wall_shear);
+    pressure.push_back(s.wall_pressure);
+  }
+  if (t.size() < 2) return;
+  OscillatoryOptions options;
+  options.eta_f = eta_unit;
+  options.min_periods = 0;
+  options.min_strain = scene.sampling.start_strain;
+  periods = oscillatory_response(t, sigma, pressure, drive.oscillation, options).periods;
+  if (periods.empty()) return;
+  auto mean_and_error = [&](double OscillatoryPeriod::*field, double scale) -> std::pair<double, double> {
+    std::vector<double> v;
+    for (const auto& p : periods)
+      if (std::isfinite(p.*field)) v.push_back(p.*field * scale);
+    if (v.empty()) return {std::nan(""), std::nan("")};
+    const BlockEstimate b = block_average(v);
+    return {b.mean, b.standard_error};
+  };
+  summary["eta_prime"] = mean_and_error(&OscillatoryPeriod::eta1, 1.0 / eta_unit);
+  summary["eta_double_prime"] = mean_and_error(&OscillatoryPeriod::eta2, 1.0 / eta_unit);
+  summary["abs_eta_star"] = mean_and_error(&OscillatoryPeriod::abs_eta, 1.0 / eta_unit);
+  summary["J_prime"] = mean_and_error(&OscillatoryPeriod::J_prime, 1.0);
+  summary["periods"] = {static_cast<double>(periods.size()), 0.0};
+}
+
 RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::uint64_t seed,
                       const RunHooks& hooks, RunResult* partial) {
   RunResult result;
@@ -86,6 +143,7 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     result.profiles = replica.profiles();
     result.final_state = replica.state();
     result.summary = summarise_samples(result.samples, scene.sampling.start_strain);
+    summarise_drive(scene, result.samples, result.summary, result.periods);
     prov.finished_utc = utc_now();
     prov.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     prov.particle_steps = replica.counters().particle_steps;
@@ -94,9 +152,8 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     log(scene.name + ": " + std::to_string(scene.cell.n_particles) + " particles, dt = " +
         std::to_string(replica.time_step()) + ", seed " + std::to_string(seed));
     replica.prepare();
-    log("prepared after " + std::to_string(replica.counters().steps) + " steps; shearing at I = " +
-        std::to_string(scene.drive.inertial_number) + " to strain " +
-        std::to_string(scene.sampling.total_strain));
+    log("prepared after " + std::to_string(replica.counters().steps) + " steps; shearing (" + drive_description(scene) +
+        ") to strain " + std::to_string(scene.sampling.total_strain));
     replica.shear_to(scene.sampling.total_strain, [&](const Sample& s) {
       result.samples.push_back(s);
       if (hooks.on_sample) hooks.on_sample(s, replica);

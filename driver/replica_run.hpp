@@ -35,6 +35,21 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
 std::map<std::string, std::pair<double, double>> summarise_samples(const std::vector<Sample>& samples,
                                                                    double start_strain);
 
+// What the scene's drive adds to that summary (PHYSICS.md section 5), from
+// the same window. Steady shear with a fluid: viscosity = eta / eta_f =
+// <shear> / (eta_f gamma_dot) (bulk) and wall_viscosity (top wall).
+// Oscillatory: the per-period eta', eta'', |eta*|, J' of every whole period
+// that starts at Gamma >= start_strain (`periods`), from the stresses on the
+// top wall, what a rheometer measures: its pressure is the imposed P up to
+// the wall's relaxation, so J' is the set value, while the bulk pressure of a
+// breathing packing dips at every reversal (drag carries part of the load
+// while it dilates and compacts) and would weigh J' by those dips. Their means with the standard error over periods
+// as eta_prime, eta_double_prime, abs_eta_star (over eta_f when there is a
+// fluid, else in P time units), J_prime, and the count as periods.
+void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
+                     std::map<std::string, std::pair<double, double>>& summary,
+                     std::vector<OscillatoryPeriod>& periods);
+
 std::string utc_now();
 std::string host_name();
 

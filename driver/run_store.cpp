@@ -139,6 +139,24 @@ void write_timeseries(hid_t root, const std::vector<Sample>& samples) {
   h5::write_dataset<std::int64_t>(g, "step", view(steps));
 }
 
+// Only for an oscillatory drive: one row per analysed period.
+void write_periods(hid_t root, const std::vector<OscillatoryPeriod>& periods) {
+  if (periods.empty()) return;
+  h5::Group g = h5::create_group(root, "oscillatory");
+  std::vector<std::string> names = {"index"};
+  for (const auto& c : oscillatory_columns()) names.emplace_back(c.name);
+  h5::set_attribute(g, "columns", names);
+  std::vector<std::int64_t> index(periods.size());
+  std::transform(periods.begin(), periods.end(), index.begin(), [](const OscillatoryPeriod& p) { return p.index; });
+  h5::write_dataset<std::int64_t>(g, "index", view(index));
+  std::vector<double> values(periods.size());
+  for (const auto& c : oscillatory_columns()) {
+    std::transform(periods.begin(), periods.end(), values.begin(), [&](const OscillatoryPeriod& p) { return p.*c.field; });
+    h5::Dataset d = h5::write_dataset<double>(g, c.name, view(values));
+    h5::set_attribute(d, "unit", c.unit);
+  }
+}
+
 void write_profiles(hid_t root, const Profiles& p) {
   h5::Group g = h5::create_group(root, "profiles");
   h5::set_attribute<std::int64_t>(g, "n_samples", p.n_samples);
@@ -253,6 +271,7 @@ void write_contents(hid_t file, const std::string& path, const RunResult& r) {
   h5::set_attribute<std::int32_t>(file, "rheo2d_format_version", kRunFormatVersion);
   write_provenance(file, r.provenance);
   write_timeseries(file, r.samples);
+  write_periods(file, r.periods);
   check_profiles(path, r.profiles);
   write_profiles(file, r.profiles);
   check_summary(path, r.summary);
@@ -371,6 +390,21 @@ std::vector<Sample> read_timeseries(hid_t file) {
     for (std::size_t i = 0; i < v.size(); ++i) samples[i].*c.field = v[i];
   }
   return samples;
+}
+
+std::vector<OscillatoryPeriod> read_periods(hid_t file) {
+  if (!h5::exists(file, "oscillatory")) return {};
+  h5::Group g = h5::open_group(file, "oscillatory");
+  std::vector<hsize_t> dims;
+  std::vector<std::int64_t> index = h5::read_dataset<std::int64_t>(g, "index", &dims);
+  expect_shape(g, "index", dims, {index.size()});
+  std::vector<OscillatoryPeriod> periods(index.size());
+  for (std::size_t i = 0; i < index.size(); ++i) periods[i].index = index[i];
+  for (const auto& c : oscillatory_columns()) {
+    std::vector<double> v = read_shaped<double>(g, c.name, {index.size()});
+    for (std::size_t i = 0; i < v.size(); ++i) periods[i].*c.field = v[i];
+  }
+  return periods;
 }
 
 Profiles read_profiles(hid_t file) {
@@ -674,6 +708,7 @@ RunResult read_run(const std::string& path) {
   RunResult r;
   r.provenance = read_provenance(o.file);
   r.samples = read_timeseries(o.file);
+  r.periods = read_periods(o.file);
   r.profiles = read_profiles(o.file);
   r.summary = read_summary(o.file);
   r.final_state = read_final_state(o.file);

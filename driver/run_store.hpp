@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "observables/oscillatory.hpp"
 #include "observables/sample.hpp"
 
 namespace rheo2d {
@@ -36,6 +37,9 @@ struct RunResult {
   ParticleState final_state;
   // name -> (mean, standard error) over the sampling window
   std::map<std::string, std::pair<double, double>> summary;
+  // Oscillatory drive: eta', eta'', |eta*|, J' of every analysed period
+  // (empty for a steady drive); written as /oscillatory.
+  std::vector<OscillatoryPeriod> periods;
 };
 
 // Format identification written at the file root; readers refuse other kinds

@@ -611,26 +611,32 @@ class SceneReader {
                      "); use total_strain >= " + ceil_digits(s.sampling.start_strain + per_period, 4));
     }
 
-    // Time step: one function (core/time_step) for validator and kernel. The
+    // Time steps: one function (core/time_step) for validator and kernel. The
     // lightest particle, held by springs to equal partners, sets both the
-    // unit (t_c or t_v) and the stability limit.
-    const bool inertial = !overdamped;
-    const char* dt_key = inertial ? "integration.dt_over_tc" : "integration.dt_over_tv";
-    if (ok({"sizes", "contact", "dynamics", "fluid", "drive", "sampling.per_period", dt_key})) {
-      const TimeStep ts = choose_time_step(s, d.d_small);
-      const double fraction = inertial ? s.integration.dt_over_tc : s.integration.dt_over_tv;
-      if (ts.requested > ts.limit) {
-        std::string why = inertial ? "kt_over_kn = " + pretty(s.contact.kt_over_kn) +
-                                         ", restitution = " + pretty(s.contact.restitution)
-                                   : "kt_over_kn = " + pretty(s.contact.kt_over_kn) +
-                                         ", friction = " + pretty(s.contact.friction);
-        error_on(dt_key, "'" + std::string(dt_key).substr(12) + "' = " + pretty(fraction) +
-                             " puts the time step dt = " + sig(ts.requested, 4) + " past " + ts.limit_reason + " " +
-                             sig(ts.limit, 4) + " (" + ts.unit_name + " = " + sig(ts.unit, 4) +
-                             " for the smallest disc, " + why + "); the largest allowed value is " +
-                             floor_digits(ts.limit / ts.unit, 4) + ": use a smaller value");
-      }
+    // unit (t_c or t_v) and the stability limit. Every scene prepares with
+    // inertial dynamics (dt_over_tc); overdamped scenes then shear with dt_over_tv.
+    auto check_step = [&](const TimeStep& ts, const char* key, double fraction, const std::string& phase) {
+      if (ts.requested <= ts.limit) return;
+      const std::string why = s.dynamics.kind == DynamicsKind::inertial || phase == "preparation"
+                                  ? "kt_over_kn = " + pretty(s.contact.kt_over_kn) + ", restitution = " +
+                                        pretty(s.contact.restitution)
+                                  : "kt_over_kn = " + pretty(s.contact.kt_over_kn) + ", friction = " +
+                                        pretty(s.contact.friction);
+      error_on(key, "'" + std::string(key).substr(12) + "' = " + pretty(fraction) + " puts the " +
+                        (phase.empty() ? std::string() : phase + " ") + "time step dt = " + sig(ts.requested, 4) + " past " + ts.limit_reason + " " +
+                        sig(ts.limit, 4) + " (" + ts.unit_name + " = " + sig(ts.unit, 4) + " for the smallest disc, " +
+                        why + "); the largest allowed value is " + floor_digits(ts.limit / ts.unit, 4) +
+                        ": use a smaller value");
+    };
+    if (ok({"sizes", "contact", "dynamics", "fluid", "drive", "sampling.per_period", "integration.dt_over_tc"})) {
+      if (overdamped)
+        check_step(preparation_time_step(s, d.d_small), "integration.dt_over_tc", s.integration.dt_over_tc,
+                   "preparation (inertial settling)");
+      else
+        check_step(choose_time_step(s, d.d_small), "integration.dt_over_tc", s.integration.dt_over_tc, "");
     }
+    if (overdamped && ok({"sizes", "contact", "dynamics", "fluid", "drive", "sampling.per_period", "integration.dt_over_tv"}))
+      check_step(choose_time_step(s, d.d_small), "integration.dt_over_tv", s.integration.dt_over_tv, "overdamped");
     // The cell list needs at least three cells across the periodic direction,
     // each at least one interaction range (largest diameter + skin) wide.
     if (ok({"sizes", "integration.skin", "cell.width"})) {

@@ -26,6 +26,18 @@ double OscillatoryDrive::accumulated_strain(double t) const {
   return gamma0 * (2.0 * halves + part);
 }
 
+const std::vector<OscillatoryColumn>& oscillatory_columns() {
+  static const std::vector<OscillatoryColumn> columns = {
+      {"t_start", "time", &OscillatoryPeriod::t_start},
+      {"accumulated_strain", "1", &OscillatoryPeriod::accumulated_strain},
+      {"eta_prime", "P time", &OscillatoryPeriod::eta1},
+      {"eta_double_prime", "P time", &OscillatoryPeriod::eta2},
+      {"abs_eta_star", "P time", &OscillatoryPeriod::abs_eta},
+      {"J_prime", "1", &OscillatoryPeriod::J_prime},
+  };
+  return columns;
+}
+
 namespace {
 
 void require(bool ok, const std::string& what) {

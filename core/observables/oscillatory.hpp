@@ -66,6 +66,15 @@ struct OscillatoryPeriod {
   double accumulated_strain = 0;  // Gamma at t_start = 4 gamma0 k
 };
 
+// The per-period fields by name and unit, one table for every writer and
+// reader (the index is stored separately, as an integer).
+struct OscillatoryColumn {
+  const char* name;
+  const char* unit;
+  double OscillatoryPeriod::*field;
+};
+const std::vector<OscillatoryColumn>& oscillatory_columns();
+
 struct OscillatoryResult {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   std::vector<OscillatoryPeriod> periods;  // complete, used periods in time order
