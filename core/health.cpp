@@ -20,16 +20,16 @@ HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairLi
     if (!std::isfinite(p.x[i]) || !std::isfinite(p.y[i]) || !std::isfinite(p.vx[i]) ||
         !std::isfinite(p.vy[i]) || !std::isfinite(p.omega[i]))
       return fail("non-finite position or velocity of particle id " + std::to_string(p.id[i]),
-                  "the time step is too large for the contact stiffness: lower integration.dt_over_tc");
+                  std::string("the time step is too large for the contact stiffness: lower ") + limits.dt_key);
     vmax2 = std::max(vmax2, p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
   }
   if (!std::isfinite(walls.y_top) || !std::isfinite(walls.vy_top))
-    return fail("non-finite top-wall position", "lower integration.dt_over_tc");
+    return fail("non-finite top-wall position", std::string("lower ") + limits.dt_key);
   if (std::sqrt(vmax2) * dt > limits.max_step_displacement) {
     std::ostringstream s;
     s << "a particle moved " << std::sqrt(vmax2) * dt << " <d> in one step (limit "
       << limits.max_step_displacement << ")";
-    return fail(s.str(), "velocities are blowing up: lower integration.dt_over_tc or drive.inertial_number");
+    return fail(s.str(), std::string("velocities are blowing up: lower ") + limits.dt_key + " or " + limits.rate_key);
   }
   if (walls.gap() < limits.min_gap) {
     std::ostringstream s;
@@ -48,7 +48,7 @@ HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairLi
         s << "overlap of " << 100.0 * overlap / smaller << "% of the smaller diameter between ids "
           << p.id[i] << " and " << p.id[j];
         return fail(s.str(), "contacts are too soft for this pressure or shear rate: raise "
-                             "contact.kn_over_P or lower drive.inertial_number");
+                             "contact.kn_over_P or lower " + std::string(limits.rate_key));
       }
     }
   }

@@ -14,6 +14,10 @@ struct HealthLimits {
   double max_overlap_fraction = 0.2;   // overlap / smaller diameter
   double max_step_displacement = 0.075;  // |v| dt, in <d> (a fraction of the skin)
   double min_gap = 1.0;                // wall gap below which the cell has collapsed
+  // The scene keys a fix names: the time-step fraction and the rate number
+  // of the scene's dynamics and drive.
+  const char* dt_key = "integration.dt_over_tc";
+  const char* rate_key = "drive.inertial_number";
 };
 
 struct HealthReport {

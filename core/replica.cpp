@@ -155,6 +155,7 @@ void Replica::Impl::set_up() {
   health.min_gap = 0.3 * std::accumulate(p.mass.begin(), p.mass.begin() + n, 0.0) / sys.box.lx;
   health.max_overlap_fraction = 0.2;
   health.max_step_displacement = 0.25 * scene.integration.skin;
+  health.rate_key = scene.drive.control == RateControl::inertial_number ? "drive.inertial_number" : "drive.viscous_number";
 }
 
 // Flowing particles on a jittered lattice spanning the gap they would fill at
@@ -370,6 +371,7 @@ void Replica::prepare() {
   m.damping = 0.0;
   m.preparing = false;
   m.dt = m.time_step.dt;
+  if (m.overdamped) m.health.dt_key = "integration.dt_over_tv";
   m.shearing = true;
   m.time = 0.0;
   m.strain = 0.0;
