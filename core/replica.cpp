@@ -8,6 +8,8 @@
 
 #include "contact/contact_law.hpp"
 #include "drive.hpp"
+#include "fluid/lubrication.hpp"
+#include "fluid/resistance_solver.hpp"
 #include "forces/gravity.hpp"
 #include "health.hpp"
 #include "integrators/overdamped.hpp"
@@ -34,6 +36,11 @@ struct Replica::Impl {
   StokesDragParams fluid;
   bool with_fluid = false, overdamped = false;
   double top_wall_drag = 0;  // overdamped: xi in v_y = (F_y - P L_x) / xi
+  bool lubricated = false;   // only then: a neighbour reach, the pair loop, the CG solve
+  LubricationParams lubrication;
+  ResistanceSolver resistance;
+  std::vector<ContactRecord> hydrodynamic;  // lubrication pair forces of the recorded step
+  bool recording = false;                   // this step records its pair forces for a sample
   // shear_rate: gamma_dot now (0 while preparing); strain: signed gamma, the
   // affine reference of the neighbour list; accumulated: Gamma = int |gamma_dot| dt.
   double dt = 0, shear_rate = 0, damping = 0, strain = 0, accumulated = 0, time = 0;
@@ -74,7 +81,15 @@ struct Replica::Impl {
   void run_steps(std::int64_t n, bool record_last);
   void check_health() const;
   ImposedShearFlow flow() const { return {shear_rate, walls.y_bottom}; }
-  Snapshot snapshot() const { return {sys.p, sys.box, walls, contacts, shear_rate, !overdamped}; }
+  Snapshot snapshot() const {
+    return {sys.p, sys.box, walls, contacts, shear_rate, !overdamped, lubricated ? &hydrodynamic : nullptr};
+  }
+  void add_lubrication(ParticleStore& p, const Box& box, const PairList& pairs, std::vector<ContactRecord>* record) const {
+    if (record)
+      add_lubrication_forces(p, box, pairs, lubrication, ContactRecorder{record});
+    else
+      add_lubrication_forces(p, box, pairs, lubrication);
+  }
   // A sample of `snap`, stamped with the current time, strain and step.
   Sample measure(const Snapshot& snap) const {
     Sample s = measure_sample(snap, scene.sampling.wall_margin, scene.sampling.bin_width);
@@ -151,6 +166,11 @@ void Replica::Impl::set_up() {
   with_fluid = scene.fluid.kind == FluidKind::stokes;
   fluid = {scene.fluid.viscosity, scene.fluid.drag_scaling};
   top_wall_drag = scene.walls.drag_factor * stokes_force_coefficient_sum(p, p.top_begin(), p.size(), fluid);
+  lubricated = with_fluid && scene.fluid.lubrication;
+  lubrication = {scene.fluid.viscosity, scene.fluid.lubrication_regularisation};
+  if (lubricated)
+    sys.list = VerletList(scene.integration.skin,
+                          lubrication_reach(lubrication, std::max(largest_full_diameter, wall_dmax)));
 
   health.min_gap = 0.3 * std::accumulate(p.mass.begin(), p.mass.begin() + n, 0.0) / sys.box.lx;
   health.max_overlap_fraction = 0.2;
@@ -219,7 +239,10 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   sys.zero_forces();
   sys.add_contact_forces(law_now, std::forward<Observer>(observe));
   add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
-  if (with_fluid && !overdamped && !preparing) add_stokes_drag(p, flow(), fluid);
+  if (with_fluid && !overdamped && !preparing) {
+    add_stokes_drag(p, flow(), fluid);
+    if (lubricated) add_lubrication(p, sys.box, sys.list.pairs(), recording ? &hydrodynamic : nullptr);
+  }
   if (damping > 0) add_background_damping(p, damping, walls.vy_top, walls.y_bottom, walls.gap());
   walls.collect_top_force(p);
 }
@@ -290,8 +313,24 @@ template <class Law, class Observer>
 void Replica::Impl::step_overdamped(const Law& law_now, Observer&& observe) {
   auto& p = sys.p;
   const double lx = sys.box.lx;
+  // With lubrication the velocities are coupled: one SPD solve (conjugate
+  // gradient, warm-started from the last step's velocities), then the
+  // lubrication forces at the solved velocities go into the pair forces the
+  // walls and the stress see. The top wall's velocity in that solve is the
+  // last step's (it is explicit in the wall's own drag balance).
   auto solve = [&] {
-    overdamped_velocities(p, flow(), fluid);
+    if (lubricated) {
+      const ResistanceSolver::Stats st = resistance.solve(p, sys.box, sys.list.pairs(), flow(), fluid, lubrication);
+      if (!st.converged)
+        throw ReplicaFailure("the lubrication resistance solve did not converge (relative residual " +
+                                 std::to_string(st.relative_residual) + " after " + std::to_string(st.iterations) +
+                                 " iterations)",
+                             "raise fluid.lubrication_regularisation or lower drive.viscous_number", step_count);
+      add_lubrication(p, sys.box, sys.list.pairs(), recording ? &hydrodynamic : nullptr);
+      walls.collect_top_force(p);
+    } else {
+      overdamped_velocities(p, flow(), fluid);
+    }
     walls.vy_top = hold_top ? 0.0 : walls.net_force_y(lx) / top_wall_drag;
   };
   if (!forces_valid) {
@@ -316,7 +355,10 @@ void Replica::Impl::run_steps(std::int64_t n, bool record_last) {
         for (std::int64_t s = 0; s < n; ++s) {
           if (record_last && s == n - 1) {
             contacts.clear();
+            hydrodynamic.clear();
+            recording = true;
             step_once(l, ContactRecorder{&contacts});
+            recording = false;
             contacts_step = step_count;
           } else {
             step_once(l, NoContactObserver{});
@@ -429,13 +471,14 @@ Sample Replica::sample() const {
   // the live spring history is not advanced by looking.
   PairSystem scratch = m.sys;
   ShearWalls w = m.walls;
-  std::vector<ContactRecord> rec;
+  std::vector<ContactRecord> rec, hydro;
   std::visit([&](const auto& l) {
     scratch.zero_forces();
     scratch.add_contact_forces(l, ContactRecorder{&rec});
   }, m.law);
+  if (m.lubricated && !m.preparing) m.add_lubrication(scratch.p, scratch.box, scratch.list.pairs(), &hydro);
   w.collect_top_force(scratch.p);
-  return m.measure(Snapshot{scratch.p, scratch.box, w, rec, m.shear_rate, !m.overdamped});
+  return m.measure(Snapshot{scratch.p, scratch.box, w, rec, m.shear_rate, !m.overdamped, m.lubricated ? &hydro : nullptr});
 }
 
 Profiles Replica::profiles() const { return impl_->profiles.result(); }

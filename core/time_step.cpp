@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "drive.hpp"
+#include "fluid/lubrication.hpp"
 #include "fluid/stokes_drag.hpp"
 #include "stability.hpp"
 
@@ -28,6 +29,15 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
       if (drag_limit < ts.limit) {
         ts.limit = drag_limit;
         ts.limit_reason = "the explicit Stokes-drag limit m / K_F of the smallest disc";
+      }
+      if (s.fluid.lubrication) {
+        // The pair bound over 6 saturated neighbours (Gershgorin, as for the springs).
+        const double lub_limit =
+            lubrication_step_limit({s.fluid.viscosity, s.fluid.lubrication_regularisation}, d_small) / 6.0;
+        if (lub_limit < ts.limit) {
+          ts.limit = lub_limit;
+          ts.limit_reason = "the explicit lubrication limit 2 d delta / (3 eta_f) / 6 of the smallest discs";
+        }
       }
     }
   } else {

@@ -6,7 +6,8 @@
 //               lightest (small-small) pair; limit: velocity Verlet
 //               (verlet_step_limit) and, with a fluid, the explicit drag
 //               (K_F dt / m < 1 for the smallest disc, half the Euler bound
-//               for a velocity-dependent force in kick-drift-kick).
+//               for a velocity-dependent force in kick-drift-kick), and with
+//               lubrication its explicit pair bound over 6 neighbours.
 //   overdamped: dt = dt_over_tv * t_v, t_v = K_F / k_n the spring-drag
 //               relaxation time of the smallest disc (3 pi eta_f / k_n for the
 //               source drag); limit: overdamped_step_limit.

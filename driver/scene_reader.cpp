@@ -639,15 +639,23 @@ class SceneReader {
       check_step(choose_time_step(s, d.d_small), "integration.dt_over_tv", s.integration.dt_over_tv, "overdamped");
     // The cell list needs at least three cells across the periodic direction,
     // each at least one interaction range (largest diameter + skin) wide.
-    if (ok({"sizes", "integration.skin", "cell.width"})) {
+    if (ok({"sizes", "integration.skin", "cell.width", "fluid"})) {
+      // Lubrication lists pairs up to its reach beyond contact (d/2 - delta).
+      const double reach = s.fluid.kind == FluidKind::stokes && s.fluid.lubrication
+                               ? std::max(0.0, 0.5 * d.d_big - s.fluid.lubrication_regularisation)
+                               : 0.0;
       // The bound is a rule of thumb, so round-off in d_big must not reject a
       // width equal to it as written (3 (37/30 + 0.3) = 4.6 for the defaults).
-      const double need = 3 * (d.d_big + s.integration.skin) * (1 - 1e-12);
-      if (s.cell.width < need)
+      const double need = 3 * (d.d_big + reach + s.integration.skin) * (1 - 1e-12);
+      if (s.cell.width < need) {
+        const std::string terms = reach > 0 ? "3 (d_big + lubrication reach + skin) = 3 (" + sig(d.d_big, 4) + " + " +
+                                                  sig(reach, 4) + " + " + pretty(s.integration.skin) + ")"
+                                            : "3 (d_big + skin) = 3 (" + sig(d.d_big, 4) + " + " +
+                                                  pretty(s.integration.skin) + ")";
         error_on("cell.width", "'width' = " + pretty(s.cell.width) +
-                                   " is too narrow for the neighbour stencil: it must be at least 3 (d_big + skin) = 3 (" +
-                                   sig(d.d_big, 4) + " + " + pretty(s.integration.skin) + ") = " +
+                                   " is too narrow for the neighbour stencil: it must be at least " + terms + " = " +
                                    ceil_digits(need, 4) + "; use a wider cell or a smaller skin");
+      }
     }
 
     // The gap H is estimated at a packing fraction of 0.8 (dense flow); the

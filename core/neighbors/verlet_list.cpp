@@ -14,7 +14,7 @@ bool wall_pair(const ParticleStore& p, std::size_t i, std::size_t j) {
 void VerletList::build(const ParticleStore& p, const Box& box, double strain, double y_bottom) {
   const std::size_t n = p.size();
   r_max_ = *std::max_element(p.radius.begin(), p.radius.end());
-  cells_.build(p.x.data(), p.y.data(), n, box, 2.0 * r_max_ + skin_);
+  cells_.build(p.x.data(), p.y.data(), n, box, 2.0 * r_max_ + reach_ + skin_);
 
   // Half stencil: own cell (j after i in cell order) plus E, NW, N, NE.
   const int ncx = cells_.columns(), ncy = cells_.rows();
@@ -37,7 +37,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double strain, do
         const std::uint32_t j = sorted[k];
         if (wall_pair(p, i, j)) continue;
         const double dx = box.nearest(x[i] - x[j]), dy = y[i] - y[j];
-        const double cut = r[i] + r[j] + skin_;
+        const double cut = r[i] + r[j] + reach_ + skin_;
         if (dx * dx + dy * dy < cut * cut) list_.neighbor.push_back(j);
       }
     };
@@ -59,7 +59,7 @@ bool VerletList::needs_rebuild(const ParticleStore& p, const Box& box, double st
                                double consumed) const {
   if (x_ref_.size() != p.size()) return true;
   const double dg = strain - strain_ref_;
-  const double affine_budget = std::abs(dg) * (2.0 * r_max_ + skin_) + consumed;
+  const double affine_budget = std::abs(dg) * (2.0 * r_max_ + reach_ + skin_) + consumed;
   if (affine_budget >= skin_) return true;
   const double limit = 0.5 * (skin_ - affine_budget);
   const double limit2 = limit * limit;

@@ -120,7 +120,7 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       out.kin_yy[k] += wm * dvy * dvy;
     });
   }
-  for (const auto& c : s.contacts) {
+  auto add_virial = [&](const ContactRecord& c) {
     const double yi = p.y[c.i], yj = yi - c.ry;
     const double lo = std::min(yi, yj), hi = std::max(yi, yj);
     const int first = std::max(0, strip_of(edges, std::max(lo, edges.front())));
@@ -132,7 +132,10 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       out.vir_xy[k] += f * c.rx * c.fy;
       out.vir_yx[k] += f * c.ry * c.fx;
     }
-  }
+  };
+  for (const auto& c : s.contacts) add_virial(c);
+  if (s.hydrodynamic)
+    for (const auto& c : *s.hydrodynamic) add_virial(c);
   return out;
 }
 

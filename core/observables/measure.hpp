@@ -31,6 +31,8 @@ struct Snapshot {
   const std::vector<ContactRecord>& contacts;
   double shear_rate;      // gamma_dot now (signed under an oscillatory drive)
   bool inertial = true;   // false: overdamped, no kinetic stress
+  // Pair forces that are not contacts (lubrication): in the stress, not in Z.
+  const std::vector<ContactRecord>* hydrodynamic = nullptr;
 };
 
 // The local mean flow: mass-weighted mean velocity in bins of about
