@@ -80,7 +80,8 @@ struct Replica::Impl {
   void step_overdamped(const Law& law, Observer&& observe);
   void run_steps(std::int64_t n, bool record_last);
   void check_health() const;
-  ImposedShearFlow flow() const { return {shear_rate, walls.y_bottom}; }
+  // The wall's y-velocity in it is the last one solved (explicit, first order).
+  ImposedShearFlow flow() const { return {shear_rate, walls.y_bottom, walls.vy_top / walls.gap()}; }
   Snapshot snapshot() const {
     return {sys.p, sys.box, walls, contacts, shear_rate, !overdamped, lubricated ? &hydrodynamic : nullptr};
   }

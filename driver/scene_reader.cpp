@@ -585,10 +585,11 @@ class SceneReader {
     if (ok({"dynamics.kind", "drive.control"}) && overdamped && s.drive.control == RateControl::inertial_number)
       error_on("drive.control", "overdamped dynamics has no inertia, so the inertial number does not set its rate: "
                                 "use control = \"viscous_number\" with drive.viscous_number = J");
-    else if (ok({"fluid.kind", "drive.control"}) && !wet && s.drive.control == RateControl::viscous_number)
+    else if (ok({"fluid.kind", "drive.control"}) && !wet && !overdamped &&
+             s.drive.control == RateControl::viscous_number)  // overdamped without a fluid: reported once, above
       error_on("drive.control", "control = \"viscous_number\" needs a fluid (J = eta_f gamma_dot / P): set "
                                 "fluid.kind = \"stokes\", or use control = \"inertial_number\"");
-    if (ok({"fluid.lubrication", "fluid.kind"}) && s.fluid.lubrication && !wet)
+    if (ok({"fluid.lubrication", "fluid.kind"}) && s.fluid.lubrication && !wet && !overdamped)
       error_on("fluid.lubrication", "lubrication is a fluid force: set fluid.kind = \"stokes\" or lubrication = false");
 
     // Oscillatory sampling: PHYSICS.md section 5 measures only after >= 10

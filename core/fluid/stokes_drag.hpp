@@ -42,15 +42,28 @@
 
 namespace rheo2d {
 
-// The imposed linear shear u_inf = gamma_dot (y - y_bot) x_hat: no slip on the
-// bottom wall line; the top wall (at U = gamma_dot H) drags the fluid with it.
-// Its angular velocity is half the vorticity: d u_x/d y = gamma_dot, so
-// omega_inf = -gamma_dot / 2 (counter-clockwise positive).
+// The imposed linear flow between the walls, no slip on both wall lines:
+//   u_inf = (gamma_dot (y - y_bot), epsilon_dot (y - y_bot)),
+// the top wall moving at (U, v_wall) = (gamma_dot H, epsilon_dot H). The
+// shear part is PHYSICS.md's u_inf; the small dilation part follows the
+// pressure-controlled top wall as it breathes. Without it the fluid would not
+// move in y at all, and every dilation or compaction of the packing would have
+// to push the whole column through the fluid: a consolidation resisted by
+// ~ eta_f H^2, which makes pressure control take a time ~ eta_f H^2 / P (a
+// strain ~ J H^2, tens of strain units for J = 0.1 in a 20 <d> gap) while the
+// bulk pressure grows towards the bottom like a hydrostatic head. With it, an
+// affinely breathing packing feels no drag, as a packing in a real
+// pressure-imposed cell (a porous top plate) is not pushed through the fluid.
+// Its angular velocity is half the vorticity, d u_y/d x - d u_x/d y =
+// -gamma_dot, so omega_inf = -gamma_dot / 2 (counter-clockwise positive).
 struct ImposedShearFlow {
-  double shear_rate = 0;  // gamma_dot(t), steady or gamma_dot0 cos(omega t)
-  double y_bottom = 0;    // y of the bottom wall line (u_inf = 0 there)
+  double shear_rate = 0;     // gamma_dot(t), steady or gamma_dot0 cos(omega t)
+  double y_bottom = 0;       // y of the bottom wall line (u_inf = 0 there)
+  double dilation_rate = 0;  // epsilon_dot = v_wall / H
 
-  Eigen::Vector2d u(double /*x*/, double y) const { return {shear_rate * (y - y_bottom), 0.0}; }
+  Eigen::Vector2d u(double /*x*/, double y) const {
+    return {shear_rate * (y - y_bottom), dilation_rate * (y - y_bottom)};
+  }
   double omega() const { return -0.5 * shear_rate; }
 };
 

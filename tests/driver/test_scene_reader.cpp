@@ -254,6 +254,100 @@ TEST(SceneReader, GravityNeedsAStrength) {
   EXPECT_EQ(read_scene_string("[gravity]\nkind = \"linear\"\ng_star = 0.2\n").gravity.kind, GravityKind::linear);
 }
 
+// A valid overdamped suspension scene: the lines each check below breaks.
+const std::string kSuspension =
+    "[dynamics]\nkind = \"overdamped\"\n"
+    "[fluid]\nkind = \"stokes\"\n"
+    "[contact]\nrestitution = 1.0\n"
+    "[drive]\ncontrol = \"viscous_number\"\nviscous_number = 0.02\n";
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(SceneReader, OverdampedSuspensionNeedsFluidNoDashpotAndTheViscousNumber) {
+  const Scene s = read_scene_string(kSuspension);
+  EXPECT_EQ(s.dynamics.kind, DynamicsKind::overdamped);
+  EXPECT_EQ(s.fluid.kind, FluidKind::stokes);
+
+  auto e = only_error(replace(kSuspension, "kind = \"stokes\"", "kind = \"none\""));
+  EXPECT_EQ(e.key, "fluid.kind");
+  EXPECT_TRUE(contains(e.message, "set fluid.kind = \"stokes\""));
+  e = only_error(replace(kSuspension, "restitution = 1.0", "restitution = 0.5"));
+  EXPECT_EQ(e.key, "contact.restitution");
+  EXPECT_TRUE(contains(e.message, "set restitution = 1.0"));
+  e = only_error(replace(kSuspension, "control = \"viscous_number\"", "control = \"inertial_number\""));
+  EXPECT_EQ(e.key, "drive.control");
+  EXPECT_TRUE(contains(e.message, "use control = \"viscous_number\""));
+  // A dry inertial scene cannot be driven by J, nor lubricated.
+  e = only_error("[drive]\ncontrol = \"viscous_number\"\n");
+  EXPECT_EQ(e.key, "drive.control");
+  EXPECT_TRUE(contains(e.message, "needs a fluid"));
+  e = only_error("[fluid]\nlubrication = true\n");
+  EXPECT_EQ(e.key, "fluid.lubrication");
+  // Inertial with a fluid may use J.
+  EXPECT_NO_THROW(read_scene_string("[fluid]\nkind = \"stokes\"\n[drive]\ncontrol = \"viscous_number\"\n"));
+}
+
+// The overdamped limit, independently: dt <= t_v / (6 (1 + 1.75 k_t/k_n)) for
+// the source drag (t_v = 3 pi eta_f / k_n; any disc size), t_v / 6 frictionless.
+TEST(SceneReader, OverdampedTimeStepPastItsLimitIsRefusedWithTheLargestValue) {
+  for (double friction : {0.4, 0.0}) {
+    const double limit = friction > 0 ? 1.0 / (6 * (1 + 1.75 * 0.5)) : 1.0 / 6;
+    auto with = [&](double f) {
+      std::ostringstream t;
+      t.precision(17);
+      t << replace(kSuspension, "restitution = 1.0", "restitution = 1.0\nfriction = " + std::to_string(friction))
+        << "[integration]\ndt_over_tv = " << f << "\n";
+      return t.str();
+    };
+    EXPECT_NO_THROW(read_scene_string(with(0.999 * limit)));
+    const auto e = only_error(with(1.001 * limit));
+    EXPECT_EQ(e.key, "integration.dt_over_tv");
+    EXPECT_TRUE(contains(e.message, "overdamped (forward-Euler) stability limit"));
+    const std::string tag = "the largest allowed value is ";
+    const auto at = e.message.find(tag);
+    ASSERT_NE(at, std::string::npos) << e.message;
+    const double offered = std::stod(e.message.substr(at + tag.size()));
+    EXPECT_LE(offered, limit);
+    EXPECT_GT(offered, 0.999 * limit);
+    EXPECT_NO_THROW(read_scene_string(with(offered)));
+  }
+  // The inertial preparation of an overdamped scene still checks dt_over_tc.
+  const auto e = only_error(kSuspension + "[integration]\ndt_over_tc = 0.5\n");
+  EXPECT_EQ(e.key, "integration.dt_over_tc");
+  EXPECT_TRUE(contains(e.message, "preparation"));
+}
+
+TEST(SceneReader, OscillatorySamplingStartsAfterTenPeriodsOrAStrainOfTen) {
+  const std::string osc = replace(kSuspension, "[drive]\n", "[drive]\nkind = \"oscillatory\"\namplitude = 0.1\n");
+  // 10 periods of strain 4 gamma0 = 4 < 10: start_strain >= 4, and a whole period after it.
+  EXPECT_NO_THROW(read_scene_string(osc + "[sampling]\nstart_strain = 4.0\ntotal_strain = 4.4\n"));
+  auto e = only_error(osc + "[sampling]\nstart_strain = 3.9\ntotal_strain = 6.0\n");
+  EXPECT_EQ(e.key, "sampling.start_strain");
+  EXPECT_TRUE(contains(e.message, "at least 4"));
+  e = only_error(osc + "[sampling]\nstart_strain = 4.0\ntotal_strain = 4.3\n");
+  EXPECT_EQ(e.key, "sampling.total_strain");
+  EXPECT_TRUE(contains(e.message, "use total_strain >= 4.4"));
+  // A large amplitude: a strain of 10 comes first.
+  const std::string big = replace(osc, "amplitude = 0.1", "amplitude = 2.0");
+  EXPECT_NO_THROW(read_scene_string(big + "[sampling]\nstart_strain = 10.0\ntotal_strain = 18.0\n"));
+  e = only_error(big + "[sampling]\nstart_strain = 9.0\ntotal_strain = 18.0\n");
+  EXPECT_TRUE(contains(e.message, "at least 10"));
+}
+
+TEST(SceneReader, LubricationWidensTheStencil) {
+  // d_big = 1.233 (defaults), reach = d_big/2 - 0.05 = 0.5666: 3 (1.233 + 0.5666 + 0.3) = 6.3
+  const std::string lub = replace(kSuspension, "kind = \"stokes\"", "kind = \"stokes\"\nlubrication = true");
+  EXPECT_NO_THROW(read_scene_string(lub + "[cell]\nwidth = 6.4\n"));
+  const auto e = only_error(lub + "[cell]\nwidth = 6.2\n");
+  EXPECT_EQ(e.key, "cell.width");
+  EXPECT_TRUE(contains(e.message, "lubrication reach"));
+  EXPECT_NO_THROW(read_scene_string(kSuspension + "[cell]\nwidth = 6.2\n"));
+}
+
 TEST(SceneReader, AllErrorsAreReportedTogetherInFileOrder) {
   const std::string text =
       "name = \"many\"\n"
