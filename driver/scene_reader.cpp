@@ -605,11 +605,17 @@ class SceneReader {
                  "with amplitude " + pretty(s.drive.amplitude) + " (strain " + pretty(per_period) +
                  " per period) it must be at least " + ceil_digits(need, 4) +
                  ", the smaller of 10 periods and a strain of 10");
-      else if (s.sampling.total_strain - s.sampling.start_strain < per_period * (1 - 1e-12))
-        error_on("sampling.total_strain",
-                 "'total_strain' = " + pretty(s.sampling.total_strain) + " leaves no whole period after start_strain = " +
-                     pretty(s.sampling.start_strain) + " (one period is a strain of " + pretty(per_period) +
-                     "); use total_strain >= " + ceil_digits(s.sampling.start_strain + per_period, 4));
+      else {
+        // Periods are those of the drive, starting at Gamma = k 4 gamma0; the
+        // analysis uses those starting at or after start_strain.
+        const double first = std::ceil(s.sampling.start_strain / per_period - 1e-9) * per_period;
+        if (s.sampling.total_strain < (first + per_period) * (1 - 1e-12))
+          error_on("sampling.total_strain",
+                   "'total_strain' = " + pretty(s.sampling.total_strain) + " leaves no whole period to analyse: periods " +
+                       "start at multiples of " + pretty(per_period) + " (4 amplitude), the first at or after " +
+                       "start_strain = " + pretty(s.sampling.start_strain) + " is at " + sig(first, 6) +
+                       "; use total_strain >= " + ceil_digits(first + per_period, 4));
+      }
     }
 
     // Time steps: one function (core/time_step) for validator and kernel. The

@@ -333,9 +333,14 @@ TEST(SceneReader, OscillatorySamplingStartsAfterTenPeriodsOrAStrainOfTen) {
   EXPECT_TRUE(contains(e.message, "use total_strain >= 4.4"));
   // A large amplitude: a strain of 10 comes first.
   const std::string big = replace(osc, "amplitude = 0.1", "amplitude = 2.0");
-  EXPECT_NO_THROW(read_scene_string(big + "[sampling]\nstart_strain = 10.0\ntotal_strain = 18.0\n"));
+  EXPECT_NO_THROW(read_scene_string(big + "[sampling]\nstart_strain = 16.0\ntotal_strain = 24.0\n"));
   e = only_error(big + "[sampling]\nstart_strain = 9.0\ntotal_strain = 18.0\n");
   EXPECT_TRUE(contains(e.message, "at least 10"));
+  // Periods start at multiples of 8 here: start 10 -> the first is 16-24.
+  e = only_error(big + "[sampling]\nstart_strain = 10.0\ntotal_strain = 23.0\n");
+  EXPECT_EQ(e.key, "sampling.total_strain");
+  EXPECT_TRUE(contains(e.message, "the first at or after start_strain = 10 is at 16; use total_strain >= 24"));
+  EXPECT_NO_THROW(read_scene_string(big + "[sampling]\nstart_strain = 10.0\ntotal_strain = 24.0\n"));
 }
 
 TEST(SceneReader, LubricationWidensTheStencil) {
