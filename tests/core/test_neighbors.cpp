@@ -184,10 +184,10 @@ TEST(VerletList, MatchesAllPairsAfterPairSystemReorders) {
 std::set<IdPair> listed_pairs(const VerletList& l, const ParticleStore& p) {
   return id_pairs(l.pairs(), p);
 }
-// Touching pairs not in the list.
-int missed_contacts(const std::set<IdPair>& listed, const ParticleStore& p, double lx) {
+// Interacting pairs (gap below `reach`: touching for reach 0) not in the list.
+int missed_contacts(const std::set<IdPair>& listed, const ParticleStore& p, double lx, double reach = 0.0) {
   int missed = 0;
-  for (const IdPair& pr : reference_pairs(p, lx, 0.0)) missed += !listed.count(pr);
+  for (const IdPair& pr : reference_pairs(p, lx, reach)) missed += !listed.count(pr);
   return missed;
 }
 
@@ -243,14 +243,15 @@ TEST(VerletList, HeadOnApproachTriggersRebuildBeforeContact) {
 // With strain: the same under an affine shear x += dg (y - y_bot) (walls
 // included: the top row moves dg H), passing dg to needs_rebuild; pure affine
 // motion by less than the affine budget must not by itself demand a rebuild.
-void random_walk_skin_check(double strain_per_step, std::uint64_t seed) {
+// With a reach (lubrication), "interacting" means a gap below the reach.
+void random_walk_skin_check(double strain_per_step, std::uint64_t seed, double reach = 0.0) {
   const double skin = 0.3;
   for (Sizes sz : {Sizes::flat50, Sizes::bidisperse13}) {
     CloudSpec c;
     c.sizes = sz;
     c.seed = seed;
     PairSystem s = make_cloud(c);
-    s.list = VerletList(skin);
+    s.list = VerletList(skin, reach);
     const double y_bot = 0.0;
     s.list.build(s.p, s.box, 0.0, y_bot);
     const auto listed = listed_pairs(s.list, s.p);
@@ -270,7 +271,7 @@ void random_walk_skin_check(double strain_per_step, std::uint64_t seed) {
       // (needs_rebuild is a function of the present displacements, so in a
       // random walk it may return to false; only the guarantee is checked.)
       const bool rebuild = s.list.needs_rebuild(s.p, s.box, strain);
-      const int missed = missed_contacts(listed, s.p, s.box.lx);
+      const int missed = missed_contacts(listed, s.p, s.box.lx, reach);
       if (!rebuild) {
         ++steps_without_rebuild;
         ASSERT_EQ(missed, 0) << "contact missed while no rebuild was due, step " << k;
@@ -283,6 +284,21 @@ void random_walk_skin_check(double strain_per_step, std::uint64_t seed) {
 }
 
 TEST(VerletList, NoContactMissedWhileNoRebuildIsDue) { random_walk_skin_check(0.0, 5); }
+
+// A list with a reach (lubrication) is the all-pairs set at reach + skin, and
+// its rebuild test keeps every pair within the reach listed under shear.
+TEST(VerletList, WithAReachListsAllPairsWithinReachPlusSkinAndMissesNoneUnderShear) {
+  const double reach = 0.45;
+  for (const CloudSpec& c : cloud_specs(0.3 + reach)) {
+    PairSystem s = make_cloud(c);
+    s.list = VerletList(0.3, reach);
+    s.list.build(s.p, s.box, 0.0, 0.0);
+    const auto listed = id_pairs(s.list.pairs(), s.p);
+    EXPECT_EQ(listed, reference_pairs(s.p, s.box.lx, 0.3 + reach)) << describe(c);
+    EXPECT_EQ(listed, id_pairs(brute_force_pairs(s.p, s.box, 0.3 + reach), s.p)) << describe(c);
+  }
+  random_walk_skin_check(2e-3, 7, reach);
+}
 
 TEST(VerletList, NoContactMissedUnderAffineShearWhileNoRebuildIsDue) {
   random_walk_skin_check(2e-3, 6);
