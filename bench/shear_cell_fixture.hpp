@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <tuple>
 #include <utility>
 
 #include "replica.hpp"
@@ -27,13 +28,31 @@ inline Scene dense_shear_scene(int n, double friction) {
   return s;
 }
 
-inline Replica& prepared_cell(int n, double friction) {
-  static std::map<std::pair<int, double>, std::unique_ptr<Replica>> cache;
-  auto& slot = cache[{n, friction}];
+// The same cell as a dense suspension: overdamped, Stokes drag, e = 1,
+// J = 0.1, dt = t_v/20; optionally with lubrication.
+inline Scene dense_suspension_scene(int n, double friction, bool lubrication) {
+  Scene s = dense_shear_scene(n, friction);
+  s.contact.restitution = 1.0;
+  s.dynamics.kind = DynamicsKind::overdamped;
+  s.fluid.kind = FluidKind::stokes;
+  s.fluid.lubrication = lubrication;
+  s.drive.control = RateControl::viscous_number;
+  s.drive.viscous_number = 0.1;
+  return s;
+}
+
+enum class CellKind { granular, suspension, lubricated_suspension };
+
+inline Replica& prepared_cell(int n, double friction, CellKind kind = CellKind::granular) {
+  static std::map<std::tuple<int, double, CellKind>, std::unique_ptr<Replica>> cache;
+  auto& slot = cache[{n, friction, kind}];
   if (!slot) {
-    slot = std::make_unique<Replica>(dense_shear_scene(n, friction), 42);
+    const Scene s = kind == CellKind::granular ? dense_shear_scene(n, friction)
+                                               : dense_suspension_scene(n, friction, kind == CellKind::lubricated_suspension);
+    slot = std::make_unique<Replica>(s, 42);
     slot->prepare();
-    slot->shear_to(0.2);  // into flowing steady state
+    // Into flowing steady state (the lubricated cell only briefly: it is slow).
+    slot->shear_to(kind == CellKind::lubricated_suspension ? 0.01 : 0.2);
   }
   return *slot;
 }

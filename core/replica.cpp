@@ -24,6 +24,12 @@
 
 namespace rheo2d {
 
+// Relative residual of the lubrication solve, |A u - b| / |b|: force balance
+// to 1e-8 of the particles' typical load, far below the change of the contact
+// forces over one step (~dt k_n |u| / |F| ~ 1e-3 here); tighter costs CG
+// iterations and no physics.
+constexpr double kLubricationTolerance = 1e-8;
+
 struct Replica::Impl {
   Scene scene;
   RandomStream rng;
@@ -321,7 +327,7 @@ void Replica::Impl::step_overdamped(const Law& law_now, Observer&& observe) {
   // last step's (it is explicit in the wall's own drag balance).
   auto solve = [&] {
     if (lubricated) {
-      const ResistanceSolver::Stats st = resistance.solve(p, sys.box, sys.list.pairs(), flow(), fluid, lubrication);
+      const ResistanceSolver::Stats st = resistance.solve(p, sys.box, sys.list.pairs(), flow(), fluid, lubrication, kLubricationTolerance);
       if (!st.converged)
         throw ReplicaFailure("the lubrication resistance solve did not converge (relative residual " +
                                  std::to_string(st.relative_residual) + " after " + std::to_string(st.iterations) +

@@ -47,6 +47,17 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
     ts.limit = overdamped_step_limit(drag.force_coeff, drag.torque_coeff, 0.5 * d_small, kn,
                                      s.contact.kt_over_kn, s.contact.friction > 0);
     ts.limit_reason = "the overdamped (forward-Euler) stability limit";
+    // The top wall: xi = drag_factor * sum of its row's K_F, held by ~2
+    // contacts per wall particle inclined ~30 degrees (vertical stiffness
+    // 0.75 k_n each), so its mode relaxes at lambda ~ 1.5 k_n n_top / xi and
+    // Euler needs lambda dt < 2: dt < (4/3) drag_factor <K_F> / k_n, with
+    // <K_F> that of a mean (d = 1) disc. Checked: 0.05 is stable at
+    // 0.088 t_v, 0.02 is not at 0.05 t_v.
+    const double wall_limit = 4.0 / 3.0 * s.walls.drag_factor * DiscDrag::make(fluid, 1.0).force_coeff / kn;
+    if (wall_limit < ts.limit) {
+      ts.limit = wall_limit;
+      ts.limit_reason = "the overdamped top wall's limit (4/3) drag_factor K_F / k_n (a larger walls.drag_factor raises it)";
+    }
   }
   ts.dt = ts.requested;
   if (s.drive.kind == DriveKind::oscillatory) {

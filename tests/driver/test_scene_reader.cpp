@@ -292,10 +292,12 @@ TEST(SceneReader, OverdampedSuspensionNeedsFluidNoDashpotAndTheViscousNumber) {
 }
 
 // The overdamped limit, independently: dt <= t_v / (6 (1 + 1.75 k_t/k_n)) for
-// the source drag (t_v = 3 pi eta_f / k_n; any disc size), t_v / 6 frictionless.
+// the source drag (t_v = 3 pi eta_f / k_n; any disc size), t_v / 6
+// frictionless, and the top wall's (4/3) drag_factor t_v = 0.1333 t_v at the
+// default 0.1, which binds for frictionless discs.
 TEST(SceneReader, OverdampedTimeStepPastItsLimitIsRefusedWithTheLargestValue) {
   for (double friction : {0.4, 0.0}) {
-    const double limit = friction > 0 ? 1.0 / (6 * (1 + 1.75 * 0.5)) : 1.0 / 6;
+    const double limit = friction > 0 ? 1.0 / (6 * (1 + 1.75 * 0.5)) : 4.0 / 3.0 * 0.1;
     auto with = [&](double f) {
       std::ostringstream t;
       t.precision(17);
@@ -306,7 +308,8 @@ TEST(SceneReader, OverdampedTimeStepPastItsLimitIsRefusedWithTheLargestValue) {
     EXPECT_NO_THROW(read_scene_string(with(0.999 * limit)));
     const auto e = only_error(with(1.001 * limit));
     EXPECT_EQ(e.key, "integration.dt_over_tv");
-    EXPECT_TRUE(contains(e.message, "overdamped (forward-Euler) stability limit"));
+    EXPECT_TRUE(contains(e.message, friction > 0 ? "overdamped (forward-Euler) stability limit"
+                                                 : "a larger walls.drag_factor raises it"));
     const std::string tag = "the largest allowed value is ";
     const auto at = e.message.find(tag);
     ASSERT_NE(at, std::string::npos) << e.message;

@@ -14,9 +14,9 @@
 //    state measured and yet less viscous than the densest), approaching the
 //    steady curve at large amplitude.
 //
-// Measured (this test's output): frictional mu = 0.303 + 1.12 J^1/2,
-// phi = 0.807 - 0.35 J^1/2; frictionless mu = 0.139 + 0.92 J^1/2,
-// phi = 0.842 - 0.24 J^1/2.
+// Measured (this test's output): frictional mu = 0.275 + 1.29 J^1/2,
+// phi = 0.807 - 0.36 J^1/2; frictionless mu = 0.151 + 0.82 J^1/2,
+// phi = 0.841 - 0.22 J^1/2.
 //
 // Cheap version (400 discs, k_n/P = 1e3, a strain of 5 per point; about a
 // CPU-minute and a half): mu and phi per point carry a blocked error of
@@ -213,15 +213,15 @@ TEST(SuspensionRheology, MuAndPhiOfJAndOscillatoryViscosityFollowTheViscousRegim
     std::printf("oscillatory J' = %.2f: phi = %.4f  |eta*|/eta_f = %.2f +- %.2f (steady J = %.2f: phi = %.4f, eta/eta_f = %.2f)\n",
                 j_osc, p->phi, p->abs_eta, p->abs_eta_err, steady_same_j.j, steady_same_j.phi, steady_same_j.viscosity);
   // Small amplitude: denser than every steady state here, yet less viscous
-  // than the densest one (measured: phi 0.809 vs 0.781, |eta*| 8.6 vs 75).
+  // than the densest one (measured: phi 0.809 vs 0.782, |eta*| 7.9 vs 74).
   EXPECT_GT(small.phi, densest_phi + 0.005);
   EXPECT_LT(small.abs_eta, 0.5 * densest_viscosity);
   // Large amplitude (gamma0 = 1, a strain of 4 per period): phi comes back to
   // the steady range, and |eta*| to within a factor ~2 of the steady
   // viscosity at the same phi (log-linear between the steady points that
-  // bracket it; measured: phi 0.708, |eta*| 4.8 +- 0.7, ratio 0.51), much
+  // bracket it; measured: phi 0.705, |eta*| 5.0 +- 0.1, ratio 0.57), much
   // nearer than at small amplitude, where the ratio at its own phi is below
-  // |eta*| / eta(densest steady) = 0.115 (the steady eta only grows with phi).
+  // |eta*| / eta(densest steady) = 0.106 (the steady eta only grows with phi).
   // Bounds: [0.3, 1.25] for the ratio (two periods of one replica: +-15 %),
   // and the small-amplitude bound at least twice below it.
   std::vector<std::pair<double, double>> curve;  // (phi, ln eta) of the steady frictional points
