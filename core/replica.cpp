@@ -77,6 +77,8 @@ struct Replica::Impl {
   double swell_start = 1.0, swell_now = 1.0, swell_built = 1.0, largest_full_diameter = 1.0;
   template <class Law, class Observer>
   void compute_forces(const Law& law, Observer&& observe);
+  template <class Law>
+  void evaluate_from_scratch(const Law& law);
   void advance_clock();
   template <class Law, class Observer>
   void step_once(const Law& law, Observer&& observe);
@@ -254,6 +256,15 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   walls.collect_top_force(p);
 }
 
+// The forces of the current state with nothing reused: walls placed, list
+// rebuilt (the first step, and after prepare() changes phase).
+template <class Law>
+void Replica::Impl::evaluate_from_scratch(const Law& law_now) {
+  walls.place(sys.p, sys.box, shear_rate * walls.gap());
+  sys.rebuild(strain, walls.y_bottom, Law::needs_history);
+  compute_forces(law_now, NoContactObserver{});
+}
+
 // Time, strains and the top wall's x-shift over one step at the drive's rate.
 // Steady: increments of gamma_dot dt; oscillatory: the exact gamma(t), so the
 // phase does not drift over thousands of periods, and the wall moves by the
@@ -295,9 +306,7 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe) {
   const double h = 0.5 * dt, lx = sys.box.lx;
   const double wall_drag = damping * walls.mass_top;
   if (!forces_valid) {
-    walls.place(p, sys.box, shear_rate * walls.gap());
-    sys.rebuild(strain, walls.y_bottom, Law::needs_history);
-    compute_forces(law_now, NoContactObserver{});
+    evaluate_from_scratch(law_now);
     forces_valid = true;
   }
   kick(p, h);
@@ -341,9 +350,7 @@ void Replica::Impl::step_overdamped(const Law& law_now, Observer&& observe) {
     walls.vy_top = hold_top ? 0.0 : walls.net_force_y(lx) / top_wall_drag;
   };
   if (!forces_valid) {
-    walls.place(p, sys.box, shear_rate * walls.gap());
-    sys.rebuild(strain, walls.y_bottom, Law::needs_history);
-    compute_forces(law_now, NoContactObserver{});
+    evaluate_from_scratch(law_now);
     solve();
     forces_valid = true;
   }

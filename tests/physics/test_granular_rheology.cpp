@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "block_average.hpp"
+#include "physics_helpers.hpp"
 #include "replica.hpp"
 
 namespace rheo2d {
@@ -49,24 +50,12 @@ Point run_point(double inertial_number, std::uint64_t seed) {
     p.push_back(x.pressure);
     phi.push_back(x.phi);
   });
-  const double mt = block_average(tau).mean, mp = block_average(p).mean;
-  std::vector<double> lin(tau.size());
-  for (std::size_t k = 0; k < tau.size(); ++k) lin[k] = (tau[k] - mt / mp * p[k]) / mp;
+  const physics::Ratio mu = physics::ratio_of_means(tau, p);
   const auto bphi = block_average(phi);
-  return {inertial_number, mt / mp, block_average(lin).standard_error, bphi.mean, bphi.standard_error};
+  return {inertial_number, mu.value, mu.error, bphi.mean, bphi.standard_error};
 }
 
-// Weighted straight-line fit y = c0 + c1 x.
-Eigen::Vector2d line_fit(const std::vector<double>& x, const std::vector<double>& y) {
-  Eigen::MatrixXd a(x.size(), 2);
-  Eigen::VectorXd b(x.size());
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    a(k, 0) = 1.0;
-    a(k, 1) = x[k];
-    b(k) = y[k];
-  }
-  return a.colPivHouseholderQr().solve(b);
-}
+using physics::line_fit;
 
 TEST(GranularRheology, MuAndPhiOfInertialNumberFollowDaCruz2005) {
   const std::vector<double> inertial = {0.01, 0.03, 0.1, 0.2};

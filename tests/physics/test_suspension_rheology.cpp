@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "block_average.hpp"
+#include "physics_helpers.hpp"
 #include "drive.hpp"
 #include "observables/oscillatory.hpp"
 #include "replica.hpp"
@@ -86,14 +87,13 @@ Point steady_point(const Scene& s, std::uint64_t seed) {
     phi.push_back(x.phi);
     z.push_back(x.z);
   });
-  const double mt = block_average(tau).mean, mp = block_average(p).mean;
-  std::vector<double> lin(tau.size());
-  for (std::size_t k = 0; k < tau.size(); ++k) lin[k] = (tau[k] - mt / mp * p[k]) / mp;
+  const physics::Ratio mu = physics::ratio_of_means(tau, p);
+  const double mt = block_average(tau).mean;
   const auto bphi = block_average(phi);
   Point pt;
   pt.j = s.drive.viscous_number;
-  pt.mu = mt / mp;
-  pt.mu_err = block_average(lin).standard_error;
+  pt.mu = mu.value;
+  pt.mu_err = mu.error;
   pt.phi = bphi.mean;
   pt.phi_err = bphi.standard_error;
   pt.viscosity = mt / (s.fluid.viscosity * s.drive.viscous_number);  // <sigma_xy> / (eta_f gamma_dot), P = 1
@@ -131,17 +131,7 @@ Point oscillatory_point(Scene s, double amplitude, std::uint64_t seed) {
   return pt;
 }
 
-// Least squares y = c0 + c1 x.
-Eigen::Vector2d line_fit(const std::vector<double>& x, const std::vector<double>& y) {
-  Eigen::MatrixXd a(x.size(), 2);
-  Eigen::VectorXd b(x.size());
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    a(k, 0) = 1.0;
-    a(k, 1) = x[k];
-    b(k) = y[k];
-  }
-  return a.colPivHouseholderQr().solve(b);
-}
+using physics::line_fit;
 
 TEST(SuspensionRheology, MuAndPhiOfJAndOscillatoryViscosityFollowTheViscousRegime) {
   // The fits use J <= 0.04; J = 0.1 is the steady reference of the oscillations.
