@@ -1,0 +1,48 @@
+#include "observables/orientation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace rheo2d {
+
+double angle_to_y_deg(double theta) {
+  const double deg = theta * 180.0 / std::numbers::pi - 90.0;
+  // Into (-90, 90]: r = deg - 180 floor((deg + 90) / 180) lies in [-90, 90); map -90 to 90.
+  double r = deg - 180.0 * std::floor((deg + 90.0) / 180.0);
+  if (r <= -90.0) r += 180.0;
+  return r;
+}
+
+OrientationalOrder orientational_order(std::span<const double> theta) {
+  if (theta.empty()) throw std::invalid_argument("orientational_order: no particles");
+  double c = 0, s = 0, mean = 0;
+  for (double t : theta) {
+    c += std::cos(2.0 * t);
+    s += std::sin(2.0 * t);
+    mean += angle_to_y_deg(t);
+  }
+  const double n = static_cast<double>(theta.size());
+  c /= n;
+  s /= n;
+  OrientationalOrder o;
+  o.s2 = std::hypot(c, s);
+  o.director_to_y_deg = angle_to_y_deg(0.5 * std::atan2(s, c));
+  o.mean_angle_to_y_deg = mean / n;
+  return o;
+}
+
+std::vector<double> orientation_histogram(std::span<const double> theta, int bins) {
+  if (bins < 1) throw std::invalid_argument("orientation_histogram: bins must be >= 1");
+  std::vector<double> h(static_cast<std::size_t>(bins), 0.0);
+  const double w = 180.0 / bins;
+  for (double t : theta) {
+    // (-90 + k w, -90 + (k+1) w]: k = ceil((a + 90) / w) - 1.
+    const int k = static_cast<int>(std::ceil((angle_to_y_deg(t) + 90.0) / w)) - 1;
+    h[static_cast<std::size_t>(std::clamp(k, 0, bins - 1))] += 1.0;
+  }
+  return h;
+}
+
+}  // namespace rheo2d
