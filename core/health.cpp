@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "contact/ellipse_contact.hpp"
+
 namespace rheo2d {
 
 HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairList& pairs,
@@ -41,8 +43,18 @@ HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairLi
     for (std::uint32_t k = pairs.offset[i]; k < pairs.offset[i + 1]; ++k) {
       const std::uint32_t j = pairs.neighbor[k];
       const double dx = box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
-      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy);
-      const double smaller = 2.0 * std::min(p.radius[i], p.radius[j]);
+      double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy);
+      double smaller = 2.0 * std::min(p.radius[i], p.radius[j]);
+      if (p.ellipses && overlap > 0) {
+        // Bounding circles overlap all the time; the contact's own depth
+        // (along the centre line, as the force uses) against the smaller minor axis.
+        auto minor_of = [&](std::size_t k) { return k < p.n_flowing ? p.minor[k] : p.radius[k]; };
+        const EllipseContact c =
+            ellipse_contact(Ellipse{{p.x[i], p.y[i]}, p.radius[i], minor_of(i), p.theta[i]},
+                            Ellipse{{p.x[i] - dx, p.y[i] - dy}, p.radius[j], minor_of(j), p.theta[j]});
+        overlap = c.scale < 1.0 ? c.centre_line_overlap : 0.0;
+        smaller = 2.0 * std::min(minor_of(i), minor_of(j));
+      }
       if (overlap > limits.max_overlap_fraction * smaller) {
         std::ostringstream s;
         s << "overlap of " << 100.0 * overlap / smaller << "% of the smaller diameter between ids "

@@ -17,6 +17,7 @@ void PairSystem::rebuild(double strain, double y_bottom, bool keep_history) {
   }
   ++builds;
   skin_consumed = 0;
+  if (p.ellipses) lambda.assign(list.pairs().pairs(), kEllipseLambdaAuto);
   if (keep_history) {
     if (had_list) parked_.restore(list.pairs(), history, p.id.data());
     else history.resize(list.pairs().pairs());

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "contact/contact_history.hpp"
+#include "contact/ellipse_pair_forces.hpp"
 #include "contact/pair_forces.hpp"
 #include "neighbors/verlet_list.hpp"
 #include "particles.hpp"
@@ -37,9 +38,16 @@ class PairSystem {
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
     std::fill(p.torque.begin(), p.torque.end(), 0.0);
   }
+  // Ellipses: the maximiser of the contact function cached per list slot
+  // (reset at each build: one cold solve per pair per rebuild).
+  aligned_vector<double> lambda;
+
   template <class Law, class Observer = NoContactObserver>
   void add_contact_forces(const Law& law, Observer&& observe = {}) {
-    add_pair_forces(p, box, list.pairs(), history, law, std::forward<Observer>(observe));
+    if (p.ellipses)
+      add_ellipse_pair_forces(p, box, list.pairs(), history, lambda, law, std::forward<Observer>(observe));
+    else
+      add_pair_forces(p, box, list.pairs(), history, law, std::forward<Observer>(observe));
   }
 
  private:

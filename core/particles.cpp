@@ -5,7 +5,7 @@
 namespace rheo2d {
 
 void ParticleStore::resize(std::size_t n) {
-  for (auto* v : {&x, &y, &vx, &vy, &theta, &omega, &fx, &fy, &torque, &radius, &mass, &inv_mass,
+  for (auto* v : {&x, &y, &vx, &vy, &theta, &omega, &fx, &fy, &torque, &radius, &minor, &mass, &inv_mass,
                   &inv_inertia})
     v->assign(n, 0.0);
   id.assign(n, 0);
@@ -22,7 +22,7 @@ void gather(V& v, const std::vector<std::uint32_t>& order, V& scratch) {
 
 void ParticleStore::permute_flowing(const std::vector<std::uint32_t>& order) {
   aligned_vector<double> sd;
-  for (auto* v : {&x, &y, &vx, &vy, &theta, &omega, &fx, &fy, &torque, &radius, &mass, &inv_mass,
+  for (auto* v : {&x, &y, &vx, &vy, &theta, &omega, &fx, &fy, &torque, &radius, &minor, &mass, &inv_mass,
                   &inv_inertia})
     gather(*v, order, sd);
   aligned_vector<std::uint32_t> si;

@@ -17,12 +17,17 @@ struct ParticleStore {
   aligned_vector<double> vx, vy;        // velocity
   aligned_vector<double> theta, omega;  // orientation and angular velocity (ccw)
   aligned_vector<double> fx, fy, torque;
-  aligned_vector<double> radius;
+  aligned_vector<double> radius;        // discs: the radius; ellipses: the semi-major axis a (bounding circle)
+  aligned_vector<double> minor;         // ellipses only (ellipses = true): the semi-minor axis b
   aligned_vector<double> mass, inv_mass, inv_inertia;  // wall particles: inv_* = 0
   aligned_vector<std::uint32_t> id;
   aligned_vector<std::uint8_t> species;  // 0 small (or mono), 1 big
 
   std::size_t n_flowing = 0, n_bottom = 0, n_top = 0;
+  // Whether the flowing particles are ellipses (semi-axes radius >= minor,
+  // major axis at theta). Disc code never reads `minor`. Wall particles are
+  // discs (minor = radius).
+  bool ellipses = false;
 
   std::size_t size() const { return x.size(); }
   std::size_t bottom_begin() const { return n_flowing; }

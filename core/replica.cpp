@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <variant>
 
 #include "contact/contact_law.hpp"
@@ -40,6 +41,7 @@ struct Replica::Impl {
   TimeStep time_step, preparation_step;
   bool preparing = false;  // inertial, dry, damped settling whatever the scene's dynamics
   StokesDragParams fluid;
+  std::optional<EllipseDragCoefficients> ellipse_drag;  // ellipses: the shared Perrin coefficients
   bool with_fluid = false, overdamped = false;
   double top_wall_drag = 0;  // overdamped: xi in v_y = (F_y - P L_x) / xi
   bool lubricated = false;   // only then: a neighbour reach, the pair loop, the CG solve
@@ -73,7 +75,7 @@ struct Replica::Impl {
   void set_up();
   void place_on_lattice(const SizeDraw& sizes, double wall_dmax);
   void swell_to(double t);
-  std::vector<double> full_radius;  // by id (flowing ids are 0 .. n-1)
+  std::vector<double> full_radius, full_minor;  // by id (flowing ids are 0 .. n-1)
   double swell_start = 1.0, swell_now = 1.0, swell_built = 1.0, largest_full_diameter = 1.0;
   template <class Law, class Observer>
   void compute_forces(const Law& law, Observer&& observe);
@@ -146,21 +148,25 @@ void Replica::Impl::set_up() {
   for (std::size_t i = p.top_begin(); i < p.size(); ++i) top_row_mass += p.mass[i];
   walls.mass_top = scene.walls.top_mass_factor * top_row_mass;
 
+  p.ellipses = scene.sizes.shape == ParticleShape::ellipse;
   for (int i = 0; i < n; ++i) {
-    p.radius[i] = 0.5 * flow.diameter[i];
+    const SemiAxes ax = semi_axes(scene.sizes, flow.diameter[i]);
+    p.radius[i] = ax.a;
+    p.minor[i] = ax.b;
     p.species[i] = flow.species[i];
-    p.mass[i] = std::numbers::pi * p.radius[i] * p.radius[i];
+    p.mass[i] = std::numbers::pi * ax.a * ax.b;  // = pi d^2 / 4 for both shapes
     p.inv_mass[i] = 1.0 / p.mass[i];
-    p.inv_inertia[i] = 2.0 / (p.mass[i] * p.radius[i] * p.radius[i]);  // disc: I = m r^2 / 2
+    p.inv_inertia[i] = 4.0 / (p.mass[i] * (ax.a * ax.a + ax.b * ax.b));  // I = m (a^2 + b^2) / 4 (disc: m r^2 / 2)
     p.theta[i] = rng.uniform(0.0, 2.0 * std::numbers::pi);
   }
+  for (std::size_t i = p.n_flowing; i < p.size(); ++i) p.minor[i] = p.radius[i];  // wall discs
   for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = static_cast<std::uint32_t>(i);
 
   double wall_dmax = 0;
   for (std::size_t i = p.n_flowing; i < p.size(); ++i) wall_dmax = std::max(wall_dmax, 2 * p.radius[i]);
   place_on_lattice(flow, wall_dmax);
   swell_now = swell_built = swell_start;
-  largest_full_diameter = *std::max_element(flow.diameter.begin(), flow.diameter.end());
+  largest_full_diameter = 2.0 * semi_axes(scene.sizes, *std::max_element(flow.diameter.begin(), flow.diameter.end())).a;
 
   // Time step from the lightest flowing pair (time_step.hpp, shared with the
   // scene validator).
@@ -174,6 +180,7 @@ void Replica::Impl::set_up() {
   overdamped = scene.dynamics.kind == DynamicsKind::overdamped;
   with_fluid = scene.fluid.kind == FluidKind::stokes;
   fluid = {scene.fluid.viscosity, scene.fluid.drag_scaling};
+  if (p.ellipses) ellipse_drag = ellipse_drag_coefficients(scene.sizes.aspect_ratio);
   top_wall_drag = scene.walls.drag_factor * stokes_force_coefficient_sum(p, p.top_begin(), p.size(), fluid);
   lubricated = with_fluid && scene.fluid.lubrication;
   lubrication = {scene.fluid.viscosity, scene.fluid.lubrication_regularisation};
@@ -193,7 +200,9 @@ void Replica::Impl::set_up() {
 void Replica::Impl::place_on_lattice(const SizeDraw& sizes, double wall_dmax) {
   auto& p = sys.p;
   const int n = static_cast<int>(p.n_flowing);
-  const double dmax = *std::max_element(sizes.diameter.begin(), sizes.diameter.end());
+  // Spaced by bounding circles (2a = d sqrt(alpha) for ellipses).
+  const double bound = 2.0 * semi_axes(scene.sizes, 1.0).a;
+  const double dmax = bound * *std::max_element(sizes.diameter.begin(), sizes.diameter.end());
   const double lx = sys.box.lx;
   double area = 0;
   for (int i = 0; i < n; ++i) area += p.mass[i];  // rho = 1: mass = area
@@ -207,12 +216,14 @@ void Replica::Impl::place_on_lattice(const SizeDraw& sizes, double wall_dmax) {
   const double y0 = 0.5 * wall_dmax + 0.5 * sy;
   for (int i = 0; i < n; ++i) {
     const int row = i / cols, col = i % cols;
-    const double d = swell_start * sizes.diameter[i];
+    const double d = swell_start * bound * sizes.diameter[i];
     const double jx = 0.45 * std::max(0.0, sx - d), jy = 0.45 * std::max(0.0, sy - d);
     p.x[i] = sys.box.wrap((col + 0.5) * sx + rng.uniform(-jx, jx));
     p.y[i] = y0 + row * sy + rng.uniform(-jy, jy);
     full_radius.push_back(p.radius[i]);
+    full_minor.push_back(p.minor[i]);
     p.radius[i] *= swell_start;
+    p.minor[i] *= swell_start;
   }
   walls.y_bottom = 0.0;
   walls.y_top = y0 + (rows - 1) * sy + 0.5 * sy + 0.5 * wall_dmax;
@@ -229,7 +240,10 @@ void Replica::Impl::swell_to(double t) {
                             : swell_start + (1.0 - swell_start) * t / scene.preparation.swell_time;
   if (target <= swell_now) return;
   auto& p = sys.p;
-  for (std::size_t i = 0; i < p.n_flowing; ++i) p.radius[i] = full_radius[p.id[i]] * target;
+  for (std::size_t i = 0; i < p.n_flowing; ++i) {
+    p.radius[i] = full_radius[p.id[i]] * target;
+    p.minor[i] = full_minor[p.id[i]] * target;
+  }
   swell_now = target;
   // A pair's gap shrinks by both growths: at most (target - built) * d_max.
   sys.skin_consumed = (target - swell_built) * largest_full_diameter;
@@ -249,7 +263,7 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   sys.add_contact_forces(law_now, std::forward<Observer>(observe));
   add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
   if (with_fluid && !overdamped && !preparing) {
-    add_stokes_drag(p, flow(), fluid);
+    add_stokes_drag(p, flow(), fluid, ellipse_drag ? &*ellipse_drag : nullptr);
     if (lubricated) add_lubrication(p, sys.box, sys.list.pairs(), recording ? &hydrodynamic : nullptr);
   }
   if (damping > 0) add_background_damping(p, damping, walls.vy_top, walls.y_bottom, walls.gap());
@@ -345,7 +359,7 @@ void Replica::Impl::step_overdamped(const Law& law_now, Observer&& observe) {
       add_lubrication(p, sys.box, sys.list.pairs(), recording ? &hydrodynamic : nullptr);
       walls.collect_top_force(p);
     } else {
-      overdamped_velocities(p, flow(), fluid);
+      overdamped_velocities(p, flow(), fluid, ellipse_drag ? &*ellipse_drag : nullptr);
     }
     walls.vy_top = hold_top ? 0.0 : walls.net_force_y(lx) / top_wall_drag;
   };
@@ -519,6 +533,7 @@ ParticleState Replica::state() const {
     s.vx.push_back(p.vx[i]);
     s.vy.push_back(p.vy[i]);
     s.radius.push_back(p.radius[i]);
+    if (p.ellipses) s.minor_radius.push_back(p.minor[i]);
     s.theta.push_back(p.theta[i]);
     s.omega.push_back(p.omega[i]);
   }

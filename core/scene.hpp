@@ -10,6 +10,7 @@
 namespace rheo2d {
 
 enum class SizeKind { mono, bidisperse, flat };
+enum class ParticleShape { disc, ellipse };
 enum class GravityKind { none, constant, linear };
 enum class DynamicsKind { inertial, overdamped };
 enum class FluidKind { none, stokes };
@@ -20,6 +21,12 @@ enum class DriveKind { steady, oscillatory };
 enum class RateControl { inertial_number, viscous_number };
 
 struct SizeSpec {
+  // Ellipses: semi-axes a = (d/2) sqrt(alpha), b = (d/2) / sqrt(alpha), d the
+  // diameter of the disc of equal area (so "diameter" below, and the length
+  // unit <d>, are equal-area diameters; a flat polydispersity in d is one in
+  // the major axis at fixed alpha). Wall particles are discs of diameter d.
+  ParticleShape shape = ParticleShape::disc;
+  double aspect_ratio = 3.0;        // alpha = a / b (ellipses)
   SizeKind kind = SizeKind::bidisperse;
   double size_ratio = 1.4;          // d_big / d_small (bidisperse)
   double big_area_fraction = 0.5;   // psi_b: area of big / total area (bidisperse)

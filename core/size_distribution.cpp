@@ -50,6 +50,14 @@ double largest_diameter(const SizeSpec& spec) {
   return 1.0;
 }
 
+SemiAxes semi_axes(const SizeSpec& spec, double d) {
+  if (spec.shape == ParticleShape::disc) return {0.5 * d, 0.5 * d};
+  const double root = std::sqrt(spec.aspect_ratio);
+  return {0.5 * d * root, 0.5 * d / root};
+}
+
+double largest_bounding_diameter(const SizeSpec& spec) { return 2.0 * semi_axes(spec, largest_diameter(spec)).a; }
+
 namespace {
 // One draw from the distribution (walls use this; flowing bidisperse uses exact counts).
 double draw_one(const SizeSpec& spec, RandomStream& rng, std::uint8_t& species) {

@@ -24,6 +24,16 @@ double mean_square_diameter(const SizeSpec& spec);
 double nominal_gap(const SizeSpec& spec, int n, double lx, double phi = 0.8);
 double largest_diameter(const SizeSpec& spec);
 
+// The semi-axes of a flowing particle of (equal-area) diameter d: (d/2, d/2)
+// for discs, ((d/2) sqrt(alpha), (d/2) / sqrt(alpha)) for ellipses.
+struct SemiAxes {
+  double a, b;
+};
+SemiAxes semi_axes(const SizeSpec& spec, double d);
+// The largest bounding-circle diameter of the flowing particles (2a of the
+// largest): what neighbour lists and cells are sized by.
+double largest_bounding_diameter(const SizeSpec& spec);
+
 struct SizeDraw {
   std::vector<double> diameter;
   std::vector<std::uint8_t> species;

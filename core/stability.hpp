@@ -71,9 +71,23 @@ inline double collision_time(double reduced_mass, double kn) {
 // not bound the integration error: at e = 1 every contact onset and release
 // costs an energy error O((omega dt)^2) that nothing dissipates, so elastic
 // scenes need steps well below it (energy drift ~ (pi/50)^2/4 at t_c/50).
+// How much more mobile a contact point is than the centre, for a normal and
+// a tangential force: the inverse mass 1/m + l^2/I of a point at lever arm l,
+// in units of 1/m. Discs: the normal force is central (1), a tangential one
+// acts at l = r (1 + 2 = 3). Ellipses: the normal force does not pass through
+// the centre either; with l up to a and I = m (a^2 + b^2) / 4 both are
+// 1 + 4 alpha^2 / (alpha^2 + 1) (4.6 at alpha = 3).
+struct ContactLevers {
+  double normal = 1.0, tangential = 3.0;
+};
+inline ContactLevers ellipse_levers(double alpha) {
+  const double l = 4.0 * alpha * alpha / (alpha * alpha + 1.0);
+  return {1.0 + l, 1.0 + l};
+}
+
 inline double verlet_step_limit(double mass, double kn, double kt_over_kn, double restitution,
-                                int max_contacts = 6, bool clamped = true) {
-  const double omega2 = 2.0 * max_contacts * kn * (1.0 + 3.0 * kt_over_kn) / mass;
+                                int max_contacts = 6, bool clamped = true, ContactLevers levers = {}) {
+  const double omega2 = 2.0 * max_contacts * kn * (levers.normal + levers.tangential * kt_over_kn) / mass;
   const double b = contact_damping_ratio(restitution, clamped);
   return 2.0 * (std::sqrt(1.0 + b * b) - b) / std::sqrt(omega2);
 }
@@ -94,6 +108,15 @@ inline double overdamped_step_limit(double force_coeff, double torque_coeff, dou
   const double lambda =
       2.0 * max_contacts * (kn / force_coeff + kt * (1.0 / force_coeff + radius * radius / torque_coeff));
   return 2.0 / lambda;
+}
+
+// The same from the contact point's mobilities (velocity per force) for a
+// normal and a tangential force: lambda <= 2 Z (k_n mob_n + k_t mob_t). For an
+// ellipse (lever arm up to a, slowest translation and rotation coefficients)
+// both are 1 / (K_F min(c_fa, c_fb)) + a^2 / (K_T c_Mr).
+inline double overdamped_step_limit_from_mobility(double mobility_normal, double mobility_tangential, double kn,
+                                                  double kt, int max_contacts) {
+  return 2.0 / (2.0 * max_contacts * (kn * mobility_normal + kt * mobility_tangential));
 }
 
 }  // namespace rheo2d

@@ -7,9 +7,16 @@
 #include "drive.hpp"
 #include "fluid/lubrication.hpp"
 #include "fluid/stokes_drag.hpp"
+#include "size_distribution.hpp"
 #include "stability.hpp"
 
 namespace rheo2d {
+
+namespace {
+// Contacts an ellipse may carry at once in a dense packing (discs: 6); a
+// Gershgorin count, so an upper bound rather than the mean (~4-5 at alpha 3).
+constexpr int kEllipseMaxContacts = 8;
+}  // namespace
 
 TimeStep choose_time_step(const Scene& s, double d_small) {
   const double P = 1.0;
@@ -17,12 +24,15 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
   const double m = std::numbers::pi * d_small * d_small / 4.0;  // rho = 1
   const StokesDragParams fluid{s.fluid.viscosity, s.fluid.drag_scaling};
   const DiscDrag drag = DiscDrag::make(fluid, d_small);
+  const bool ellipses = s.sizes.shape == ParticleShape::ellipse;
   TimeStep ts;
   if (s.dynamics.kind == DynamicsKind::inertial) {
     ts.unit = collision_time(0.5 * m, kn);
     ts.unit_name = "t_c";
     ts.requested = s.integration.dt_over_tc * ts.unit;
-    ts.limit = verlet_step_limit(m, kn, s.contact.kt_over_kn, s.contact.restitution, 6, s.contact.clamp_normal);
+    ts.limit = ellipses ? verlet_step_limit(m, kn, s.contact.kt_over_kn, s.contact.restitution, kEllipseMaxContacts,
+                                            s.contact.clamp_normal, ellipse_levers(s.sizes.aspect_ratio))
+                        : verlet_step_limit(m, kn, s.contact.kt_over_kn, s.contact.restitution, 6, s.contact.clamp_normal);
     ts.limit_reason = "the velocity-Verlet stability limit";
     if (s.fluid.kind == FluidKind::stokes) {
       const double drag_limit = m / drag.force_coeff;
@@ -44,8 +54,17 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
     ts.unit = drag.force_coeff / kn;
     ts.unit_name = "t_v";
     ts.requested = s.integration.dt_over_tv * ts.unit;
-    ts.limit = overdamped_step_limit(drag.force_coeff, drag.torque_coeff, 0.5 * d_small, kn,
-                                     s.contact.kt_over_kn, s.contact.friction > 0);
+    if (ellipses) {
+      const SemiAxes ax = semi_axes(s.sizes, d_small);
+      const EllipseDrag e = EllipseDrag::make(fluid, ax.a, ax.b);
+      const double mobility = 1.0 / (e.force_coeff * std::min(e.c.c_fa, e.c.c_fb)) + ax.a * ax.a / (e.torque_coeff * e.c.c_Mr);
+      ts.limit = overdamped_step_limit_from_mobility(mobility, mobility, kn,
+                                                     s.contact.friction > 0 ? s.contact.kt_over_kn * kn : 0.0,
+                                                     kEllipseMaxContacts);
+    } else {
+      ts.limit = overdamped_step_limit(drag.force_coeff, drag.torque_coeff, 0.5 * d_small, kn,
+                                       s.contact.kt_over_kn, s.contact.friction > 0);
+    }
     ts.limit_reason = "the overdamped (forward-Euler) stability limit";
     // The top wall: xi = drag_factor * sum of its row's K_F, held by ~2
     // contacts per wall particle inclined ~30 degrees (vertical stiffness

@@ -100,6 +100,7 @@ void check_state(const std::string& path, const ParticleState& s) {
   same("vx", s.vx.size());
   same("vy", s.vy.size());
   same("radius", s.radius.size());
+  if (!s.minor_radius.empty()) same("minor_radius", s.minor_radius.size());
   same("theta", s.theta.size());
   same("omega", s.omega.size());
 }
@@ -231,6 +232,7 @@ void write_final_state(hid_t root, const std::string& path, const ParticleState&
   write_element(all, "position", pos, {1, n, 2}, kLength, s, true);
   write_element(all, "velocity", vel, {1, n, 2}, kVelocity, s, false);
   write_element(all, "radius", s.radius, {1, n}, kLength, s, false);
+  if (!s.minor_radius.empty()) write_element(all, "minor_radius", s.minor_radius, {1, n}, kLength, s, false);
   write_element(all, "species", s.species, {1, n}, nullptr, s, false);
   write_element(all, "id", s.id, {1, n}, nullptr, s, false);
   write_element(all, "group", s.group, {1, n}, nullptr, s, false);
@@ -461,6 +463,8 @@ ParticleState read_final_state(hid_t file) {
     s.vy[i] = vel[2 * i + 1];
   }
   s.radius = read_shaped<double>(all, "radius/value", {1, n});
+  // Only ellipse runs have minor_radius (discs: radius is the radius).
+  if (h5::exists(all, "minor_radius")) s.minor_radius = read_shaped<double>(all, "minor_radius/value", {1, n});
   s.species = read_shaped<std::uint8_t>(all, "species/value", {1, n});
   s.id = read_shaped<std::uint32_t>(all, "id/value", {1, n});
   s.group = read_shaped<std::uint8_t>(all, "group/value", {1, n});
@@ -499,7 +503,13 @@ std::string attribute_text(hid_t obj, const std::string& name) {
     for (std::size_t i = 0; i < items.size(); ++i) s += (i ? ", " : "") + items[i];
     return s + "]";
   };
-  if (count > 4) return "[" + std::to_string(count) + " " + sh.type + (sh.type == "string" ? "s]" : " values]");
+  if (count > 4) {
+    // Appended piecewise: GCC 12 reports a false -Wrestrict on "[" + std::string&& here.
+    std::string s = "[";
+    s += std::to_string(count);
+    s += " " + sh.type + (sh.type == "string" ? "s]" : " values]");
+    return s;
+  }
   std::vector<std::string> items;
   if (sh.type == "string") {
     for (auto& v : h5::read_string_attribute_array(obj, name)) items.push_back(quoted(v));

@@ -240,6 +240,8 @@ constexpr EnumName<SizeKind> size_kinds[] = {
 constexpr EnumName<GravityKind> gravity_kinds[] = {
     {"none", GravityKind::none}, {"constant", GravityKind::constant}, {"linear", GravityKind::linear}};
 
+constexpr EnumName<ParticleShape> particle_shapes[] = {
+    {"disc", ParticleShape::disc}, {"ellipse", ParticleShape::ellipse}};
 constexpr EnumName<DynamicsKind> dynamics_kinds[] = {
     {"inertial", DynamicsKind::inertial}, {"overdamped", DynamicsKind::overdamped}};
 constexpr EnumName<FluidKind> fluid_kinds[] = {{"none", FluidKind::none}, {"stokes", FluidKind::stokes}};
@@ -276,6 +278,9 @@ void visit_scene(S& s, V& v) {
   v.field("name", s.name, "label of the scene in logs and result files (non-empty)");
 
   v.table("sizes", "Sizes of the flowing particles; lengths are in units of their number-mean diameter <d> = 1");
+  v.choice("shape", s.sizes.shape, particle_shapes,
+           "disc, or ellipse (diameters are then those of the disc of equal area)");
+  v.field("aspect_ratio", s.sizes.aspect_ratio, closed(1, 10), "ellipse: alpha = a / b");
   v.choice("kind", s.sizes.kind, size_kinds, "size distribution");
   v.field("size_ratio", s.sizes.size_ratio, closed_open(1, 10), "bidisperse: d_big / d_small");
   v.field("big_area_fraction", s.sizes.big_area_fraction, closed(0, 1),
@@ -377,11 +382,13 @@ void visit_scene(S& s, V& v) {
 
 struct Diameters {
   double d_small = 1, d_big = 1, number_fraction_big = 0;
+  double d_bound = 1;  // the largest bounding-circle diameter (2a for ellipses)
 };
 
 Diameters diameters(const SizeSpec& spec) {
   return {smallest_diameter(spec), largest_diameter(spec),
-          spec.kind == SizeKind::bidisperse ? bidisperse_diameters(spec).number_fraction_big : 0.0};
+          spec.kind == SizeKind::bidisperse ? bidisperse_diameters(spec).number_fraction_big : 0.0,
+          largest_bounding_diameter(spec)};
 }
 
 
@@ -589,6 +596,9 @@ class SceneReader {
              s.drive.control == RateControl::viscous_number)  // overdamped without a fluid: reported once, above
       error_on("drive.control", "control = \"viscous_number\" needs a fluid (J = eta_f gamma_dot / P): set "
                                 "fluid.kind = \"stokes\", or use control = \"inertial_number\"");
+    if (ok({"fluid.lubrication", "sizes.shape"}) && s.fluid.lubrication && s.sizes.shape == ParticleShape::ellipse)
+      error_on("fluid.lubrication", "lubrication is implemented for discs only (its pair geometry and resistance "
+                                    "matrix assume circles): set lubrication = false for ellipses");
     if (ok({"fluid.lubrication", "fluid.kind"}) && s.fluid.lubrication && !wet && !overdamped)
       error_on("fluid.lubrication", "lubrication is a fluid force: set fluid.kind = \"stokes\" or lubrication = false");
 
@@ -648,16 +658,17 @@ class SceneReader {
     // each at least one interaction range (largest diameter + skin) wide.
     if (ok({"sizes", "integration.skin", "cell.width", "fluid"})) {
       // Lubrication lists pairs up to its reach beyond contact (d/2 - delta).
-      const double reach = s.fluid.kind == FluidKind::stokes && s.fluid.lubrication
+      const double reach = s.fluid.kind == FluidKind::stokes && s.fluid.lubrication && s.sizes.shape == ParticleShape::disc
                                ? std::max(0.0, 0.5 * d.d_big - s.fluid.lubrication_regularisation)
                                : 0.0;
       // The bound is a rule of thumb, so round-off in d_big must not reject a
       // width equal to it as written (3 (37/30 + 0.3) = 4.6 for the defaults).
-      const double need = 3 * (d.d_big + reach + s.integration.skin) * (1 - 1e-12);
+      const double need = 3 * (d.d_bound + reach + s.integration.skin) * (1 - 1e-12);
       if (s.cell.width < need) {
-        const std::string terms = reach > 0 ? "3 (d_big + lubrication reach + skin) = 3 (" + sig(d.d_big, 4) + " + " +
+        const std::string big = s.sizes.shape == ParticleShape::ellipse ? "2 a_big" : "d_big";
+        const std::string terms = reach > 0 ? "3 (d_big + lubrication reach + skin) = 3 (" + sig(d.d_bound, 4) + " + " +
                                                   sig(reach, 4) + " + " + pretty(s.integration.skin) + ")"
-                                            : "3 (d_big + skin) = 3 (" + sig(d.d_big, 4) + " + " +
+                                            : "3 (" + big + " + skin) = 3 (" + sig(d.d_bound, 4) + " + " +
                                                   pretty(s.integration.skin) + ")";
         error_on("cell.width", "'width' = " + pretty(s.cell.width) +
                                    " is too narrow for the neighbour stencil: it must be at least " + terms + " = " +

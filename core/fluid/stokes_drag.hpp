@@ -197,9 +197,13 @@ struct EllipseDrag {
 
   // Semi-axes a >= b > 0. The coefficients depend on the shape only.
   static EllipseDrag make(const StokesDragParams& p, double a, double b) {
+    return make_with(p, a, b, ellipse_drag_coefficients(a / b));
+  }
+  // With coefficients computed once for the aspect ratio a / b (they cost a
+  // logarithm): a scene's ellipses share one.
+  static EllipseDrag make_with(const StokesDragParams& p, double a, double b, const EllipseDragCoefficients& c) {
     const double size = p.scaling == DragScaling::diameter ? 2.0 * a : 1.0;
-    return {3.0 * std::numbers::pi * p.eta_f * size, 4.0 * std::numbers::pi * p.eta_f * a * b,
-            ellipse_drag_coefficients(a / b)};
+    return {3.0 * std::numbers::pi * p.eta_f * size, 4.0 * std::numbers::pi * p.eta_f * a * b, c};
   }
 
   ForceTorque drag(const LocalFlow& f, const RigidVelocity& v, double theta) const {

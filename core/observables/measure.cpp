@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <span>
+
+#include "observables/orientation.hpp"
 
 #include "observables/strip_geometry.hpp"
 
@@ -77,13 +81,23 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
     if (c.j < n) ++contacts[c.j];
   }
 
-  // Strips a disc overlaps, with the weight (area fraction) it has in each.
+  // Strips a particle overlaps, with the weight (area fraction) it has in
+  // each. An ellipse's horizontal chords are those of the disc of radius Y
+  // (its vertical semi-extent, sqrt(a^2 sin^2 theta + b^2 cos^2 theta))
+  // scaled by ab / Y^2 (an affine image of that disc along x), so its area in
+  // a strip is exact too.
   auto for_each_strip = [&](std::size_t i, auto&& fn) {
-    const double r = p.radius[i], yc = p.y[i];
+    double r = p.radius[i], scale = 1.0;
+    if (p.ellipses && i < n) {
+      const double a = p.radius[i], b = p.minor[i], st = std::sin(p.theta[i]), ct = std::cos(p.theta[i]);
+      r = std::sqrt(a * a * st * st + b * b * ct * ct);
+      scale = a * b / (r * r);
+    }
+    const double yc = p.y[i], total = std::numbers::pi * r * r;
     const int first = std::max(0, strip_of(edges, std::max(yc - r, edges.front())));
     for (std::size_t k = first; k < ns && edges[k] < yc + r; ++k) {
       const double a = disc_area_in_strip(r, yc, edges[k], edges[k + 1]);
-      if (a > 0.0) fn(k, a, a / (std::numbers::pi * r * r));
+      if (a > 0.0) fn(k, scale * a, a / total);
     }
   };
 
@@ -172,6 +186,14 @@ Sample measure_sample(const Snapshot& s, double wall_margin, double bin_width) {
           0.5 * inertia * p.omega[i] * p.omega[i];
   }
   out.kinetic_energy = p.n_flowing ? ke / (p.n_flowing * P) : 0.0;
+  if (p.ellipses && p.n_flowing > 0) {
+    const OrientationalOrder o = orientational_order(std::span<const double>(p.theta.data(), p.n_flowing));
+    out.s2 = o.s2;
+    out.director_angle = o.director_to_y_deg;
+    out.mean_angle = o.mean_angle_to_y_deg;
+  } else {
+    out.s2 = out.director_angle = out.mean_angle = std::numeric_limits<double>::quiet_NaN();
+  }
   return out;
 }
 

@@ -26,6 +26,9 @@ const std::vector<Column>& sample_columns() {
       {"viscous_number", "1", &Sample::viscous_number},
       {"theta_yy", "1", &Sample::theta_yy},
       {"kinetic_energy", "P d^2", &Sample::kinetic_energy},
+      {"s2", "1", &Sample::s2},
+      {"director_angle", "deg", &Sample::director_angle},
+      {"mean_angle", "deg", &Sample::mean_angle},
   };
   return columns;
 }

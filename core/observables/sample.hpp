@@ -30,6 +30,10 @@ struct Sample {
   double viscous_number = 0;        // eta_f |gamma_dot| / pressure (0 without a fluid)
   double theta_yy = 0;              // T_yy / P over the bulk (0 when overdamped)
   double kinetic_energy = 0;        // total, flowing particles, per particle
+  // Ellipses (NaN for discs): nematic order S2 of the flowing particles' major
+  // axes, the director's angle to y-hat and the mean angle of the axes to
+  // y-hat, both folded into (-90, 90] degrees (observables/orientation.hpp).
+  double s2 = 0, director_angle = 0, mean_angle = 0;
   std::int64_t step = 0;
 };
 
@@ -65,6 +69,8 @@ struct ParticleState {
   std::vector<std::uint8_t> species;  // 0 small / mono, 1 big
   std::vector<std::uint8_t> group;    // 0 flowing, 1 bottom wall, 2 top wall
   std::vector<double> x, y, vx, vy, radius, theta, omega;
+  // Ellipses only (empty for discs): semi-minor axes; radius is then the semi-major one.
+  std::vector<double> minor_radius;
 };
 
 }  // namespace rheo2d

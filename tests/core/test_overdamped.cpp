@@ -211,9 +211,11 @@ Scene overdamped_scene() {
 // is first order, and the difference of two stable runs over this short
 // window is that error, not chaos, which needs longer to amplify it). The
 // Gershgorin bound counts 6 contacts of full stiffness in the worst
-// direction, so it is conservative: this packing destabilises between 4 and 8
-// times it (measured); at 10 times the run fails with a diagnosis instead of
-// producing numbers.
+// direction, so it is conservative: this packing still runs at 4 times it
+// (wall pressure 1.27 against 1.17 at the limit), runs wrongly at 10 times
+// (2.35: inaccurate, not yet blown up, which the health checks cannot tell;
+// the validator refuses it), and blows up at 20 times, where the run fails
+// with a diagnosis instead of producing numbers.
 TEST(OverdampedStability, ShearRunsAtTheValidatorsLimitAndFailsFarPastIt) {
   Scene sc = overdamped_scene();
   const TimeStep ts = choose_time_step(sc, smallest_diameter(sc.sizes));
@@ -234,8 +236,8 @@ TEST(OverdampedStability, ShearRunsAtTheValidatorsLimitAndFailsFarPastIt) {
   EXPECT_NEAR(at.back().phi, half.back().phi, 1e-4);
   EXPECT_NEAR(p_at, p_half, 0.01 * p_half);
   try {
-    run(10.0);
-    ADD_FAILURE() << "10 times the limit should fail";
+    run(20.0);
+    ADD_FAILURE() << "20 times the limit should fail";
   } catch (const ReplicaFailure& f) {
     EXPECT_NE(std::string(f.hint()).find("integration.dt_over_tv"), std::string::npos) << f.hint();
   }

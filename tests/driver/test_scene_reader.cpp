@@ -428,17 +428,22 @@ TEST(SceneReader, DottedKeysAndInlineTablesAreTheSameTables) {
 TEST(SceneReader, RoundTripOfANonDefaultScene) {
   Scene s;
   s.name = "round \"trip\" \\ test\n\xCF\x86";  // quotes, backslash, newline, UTF-8 phi
-  s.sizes = {SizeKind::flat, 1.7, 0.35, 0.3};
+  s.sizes.shape = ParticleShape::ellipse;
+  s.sizes.aspect_ratio = 2.5;
+  s.sizes.kind = SizeKind::flat;
+  s.sizes.size_ratio = 1.7;
+  s.sizes.big_area_fraction = 0.35;
+  s.sizes.polydispersity = 0.3;
   s.contact = {123456.789, 0.1 + 0.2, 1.0, 1.0 / 3.0, false};
   s.cell = {2345, 51.25, 0.33};
   s.walls.top_mass_factor = 2.5;
   s.walls.drag_factor = 0.75;
   s.dynamics.kind = DynamicsKind::overdamped;
-  s.fluid = {FluidKind::stokes, 0.3, DragScaling::diameter, true, 0.07};
+  s.fluid = {FluidKind::stokes, 0.3, DragScaling::diameter, false, 0.07};
   s.drive = {DriveKind::oscillatory, RateControl::viscous_number, 1e-3, 0.05, 0.25};
   s.gravity = {GravityKind::linear, 0.123456789012345};
   s.integration.dt_over_tc = 0.015;
-  s.integration.dt_over_tv = 0.0625;
+  s.integration.dt_over_tv = 0.03125;
   s.integration.skin = 0.45;
   s.integration.reorder_every = 7;
   s.integration.health_every = 333;

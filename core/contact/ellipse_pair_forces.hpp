@@ -1,0 +1,152 @@
+#pragma once
+// The pair loop for ellipses (flowing particles; wall particles are discs,
+// a = b): the same contact laws as the disc loop (pair_forces.hpp), fed with
+// the exact contact of contact/ellipse_contact.hpp.
+//
+// The elastic force derives from a potential, so an elastic frictionless
+// ellipse gas conserves energy (to the integrator's O(dt^2)): U = k_n
+// delta^2 / 2 with delta = (1/s - 1) rho, s the Perram-Wertheim scale factor
+// and rho = |x_i - x_j| (the depth along the centre line by which the pair
+// overlaps: exact for discs, r_i + r_j - rho, and exactly the overlap of
+// ellipses touching end to end or side by side). By the envelope theorem the
+// derivatives of s = sqrt(F(lambda*)) are those of F at fixed lambda*, so
+// with r = x_j - x_i, C = (1 - lambda) M_i + lambda M_j, v = C^-1 r:
+//   ds/dx_i = -lambda (1 - lambda) v / s,
+//   ds/dtheta_i = -lambda (1 - lambda)^2 (a_i^2 - b_i^2) (v.e_i)(v.m_i) / s,
+// and the elastic force on i is k_n delta g with g = -d delta/dx_i =
+// (rho / s^2) ds/dx_i - (1/s - 1) e_ij (e_ij the unit vector from j to i),
+// its torque k_n delta (rho / s^2) ds/dtheta_i.
+// The contact law sees the normal n = g / |g| (the PW normal up to O(delta))
+// and the overlap delta |g| (= delta for discs), so its spring force is
+// exactly the potential's; the dashpot and the tangential spring act along
+// and across that n, at the contact point c on the line of action that gives
+// the potential's torques: (c - x_i) x n = (rho / s^2) (ds/dtheta_i) / |g|,
+// at the depth of the deepest points along n (ellipse_contact's point). For
+// discs ds/dtheta = 0 and c is the disc loop's point, midway through the
+// overlap on the centre line.
+//
+// Otherwise:
+//  * the list culls by bounding circles (radius = semi-major axis a), so the
+//    loop first rejects pairs whose bounding circles do not overlap, then
+//    solves the contact, starting from the maximiser lambda cached for the
+//    list slot at the previous step (one Newton iteration in steady flow);
+//  * the normal force does not pass through the centres, so frictionless
+//    ellipses exchange torques;
+//  * the relative velocity at c uses the lever arms c - x_i, c - x_j.
+// The tangential spring is kept in the current tangent plane by the same
+// CoulombSpring (it rotates the spring into the plane normal to n each step).
+#include <cmath>
+#include <cstdint>
+
+#include <Eigen/Dense>
+
+#include "box.hpp"
+#include "contact/contact_geometry.hpp"
+#include "contact/contact_history.hpp"
+#include "contact/ellipse_contact.hpp"
+#include "contact/pair_forces.hpp"
+#include "neighbors/pair_list.hpp"
+#include "particles.hpp"
+
+namespace rheo2d {
+
+// lambda: one cached maximiser per list slot (kEllipseLambdaAuto when unknown).
+template <class Law, class Observer = NoContactObserver>
+void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
+                             aligned_vector<double>& lambda, const Law& law, Observer&& observe = {}) {
+  const std::size_t n = list.offset.size() - 1;
+  const std::uint32_t* __restrict nb = list.neighbor.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const OrientedEllipse ei{{p.x[i], p.y[i]}, p.radius[i], p.minor[i], {std::cos(p.theta[i]), std::sin(p.theta[i])}};
+    double fxi = 0, fyi = 0, tqi = 0;
+    for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
+      const std::uint32_t j = nb[k];
+      const double dx = box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
+      const double rsum = p.radius[i] + p.radius[j];
+      auto no_contact = [&] {
+        if constexpr (Law::needs_history) {
+          history.sx[k] = 0.0;
+          history.sy[k] = 0.0;
+        }
+      };
+      if (dx * dx + dy * dy >= rsum * rsum) {  // bounding circles apart
+        no_contact();
+        lambda[k] = kEllipseLambdaAuto;
+        continue;
+      }
+      // j at its nearest image relative to i.
+      const OrientedEllipse ej{{p.x[i] - dx, p.y[i] - dy}, p.radius[j], p.minor[j],
+                               {std::cos(p.theta[j]), std::sin(p.theta[j])}};
+      const EllipseContact g = ellipse_contact(ei, ej, lambda[k]);
+      lambda[k] = g.lambda;
+      if (!(g.scale < 1.0) || g.scale <= 0.0) {  // apart (coincident centres: no direction, skipped)
+        no_contact();
+        continue;
+      }
+      // Derivatives of s at fixed lambda* (envelope theorem).
+      const double lam = g.lambda, sc = g.scale;
+      const Eigen::Vector2d r(-dx, -dy);  // x_j - x_i
+      const double rho = std::sqrt(dx * dx + dy * dy);
+      auto shape = [](const OrientedEllipse& e) {
+        return Eigen::Matrix2d(e.b * e.b * Eigen::Matrix2d::Identity() + (e.a * e.a - e.b * e.b) * e.axis * e.axis.transpose());
+      };
+      const Eigen::Matrix2d cm = (1 - lam) * shape(ei) + lam * shape(ej);
+      const Eigen::Vector2d v = cm.inverse() * r;
+      const Eigen::Vector2d ds_dxi = -lam * (1 - lam) * v / sc;
+      auto spin_term = [&](const OrientedEllipse& e) {
+        const Eigen::Vector2d m(-e.axis.y(), e.axis.x());
+        return (e.a * e.a - e.b * e.b) * v.dot(e.axis) * v.dot(m);
+      };
+      const double ds_dthi = -lam * (1 - lam) * (1 - lam) * spin_term(ei) / sc;
+      const double delta = (1.0 / sc - 1.0) * rho;
+      // g = -d delta / dx_i, delta = rho / s - rho, d rho / dx_i = (x_i - x_j) / rho.
+      const Eigen::Vector2d eij(dx / rho, dy / rho);
+      const Eigen::Vector2d gvec = -(eij * (1.0 / sc - 1.0) - (rho / (sc * sc)) * ds_dxi);
+      const double gnorm = gvec.norm();
+      ContactKinematics c;
+      c.nx = gvec.x() / gnorm;
+      c.ny = gvec.y() / gnorm;
+      c.overlap = delta * gnorm;
+      // The contact point: on the line of action giving the potential's torque
+      // on i, at the depth of ellipse_contact's point along n.
+      const double lever_i = (rho / (sc * sc)) * ds_dthi / gnorm;
+      const double depth = (g.point.x() - p.x[i]) * c.nx + (g.point.y() - p.y[i]) * c.ny;
+      const double tx = -c.ny, ty = c.nx;  // t = z x n; (c - x_i) x n = -beta for c - x_i = beta t + gamma n
+      const double rix = -lever_i * tx + depth * c.nx, riy = -lever_i * ty + depth * c.ny;
+      const double rjx = rix + dx, rjy = riy + dy;
+      // j's torque from the same point is the potential's too: s is invariant
+      // under a rotation of the pair about any point, which ties ds/dtheta_j
+      // to ds/dtheta_i and the force.
+      // v + omega z x r, z x (x, y) = (-y, x)
+      const double ux = p.vx[i] - p.omega[i] * riy - (p.vx[j] - p.omega[j] * rjy);
+      const double uy = p.vy[i] + p.omega[i] * rix - (p.vy[j] + p.omega[j] * rjx);
+      c.un = ux * c.nx + uy * c.ny;
+      c.utx = ux - c.un * c.nx;
+      c.uty = uy - c.un * c.ny;
+      c.m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
+      c.sqrt_m_eff = std::sqrt(c.m_eff);
+
+      const double fn = law.normal.force(c);
+      double ftx = 0, fty = 0;
+      if constexpr (Law::needs_history) {
+        law.tangential.force(c, fn, history.sx[k], history.sy[k], ftx, fty);
+      } else {
+        double no_sx = 0, no_sy = 0;
+        law.tangential.force(c, fn, no_sx, no_sy, ftx, fty);
+      }
+      const double Fx = fn * c.nx + ftx, Fy = fn * c.ny + fty;
+      fxi += Fx;
+      fyi += Fy;
+      tqi += rix * Fy - riy * Fx;
+      p.fx[j] -= Fx;
+      p.fy[j] -= Fy;
+      p.torque[j] -= rjx * Fy - rjy * Fx;
+      observe(static_cast<std::uint32_t>(i), j, dx, dy, Fx, Fy);
+    }
+    p.fx[i] += fxi;
+    p.fy[i] += fyi;
+    p.torque[i] += tqi;
+  }
+}
+
+}  // namespace rheo2d

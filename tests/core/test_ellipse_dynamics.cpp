@@ -1,0 +1,239 @@
+// Ellipse dynamics on PairSystem (no walls): the ellipse pair loop against the
+// disc loop at alpha = 1, Newton's third law for forces and torques, energy
+// conservation of an elastic frictionless gas under velocity Verlet, head-on
+// restitution, and the torques frictionless ellipses exchange.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "test_helpers.hpp"
+
+namespace rheo2d {
+namespace {
+
+using test::kPi;
+
+// Ellipse of density 1: m = pi a b, I = m (a^2 + b^2) / 4.
+void set_ellipse(ParticleStore& p, std::size_t i, double x, double y, double a, double b, double theta) {
+  p.x[i] = x;
+  p.y[i] = y;
+  p.radius[i] = a;
+  p.minor[i] = b;
+  p.theta[i] = theta;
+  p.mass[i] = kPi * a * b;
+  p.inv_mass[i] = 1.0 / p.mass[i];
+  p.inv_inertia[i] = 4.0 / (p.mass[i] * (a * a + b * b));
+  p.id[i] = static_cast<std::uint32_t>(i);
+}
+
+// nx x ny ellipses of aspect ratio alpha and equal-area diameter ~1 (flat
+// polydispersity `poly`) on a lattice of spacing `spacing` in units of the
+// major axis, random orientations, velocities and spins; periodic in x.
+PairSystem ellipse_gas(int nx, int ny, double alpha, double spacing, double poly, double v, double w,
+                       std::uint64_t seed) {
+  RandomStream rng(seed);
+  PairSystem s;
+  s.reorder_every = 0;
+  s.p.resize(nx * ny);
+  s.p.n_flowing = nx * ny;
+  s.p.ellipses = true;
+  const double a_mean = 0.5 * std::sqrt(alpha), cell = spacing * 2 * a_mean * (1 + poly);
+  s.box = Box(nx * cell);
+  for (int k = 0; k < nx * ny; ++k) {
+    const double d = rng.uniform(1 - poly, 1 + poly);
+    const double a = 0.5 * d * std::sqrt(alpha), b = 0.5 * d / std::sqrt(alpha);
+    set_ellipse(s.p, k, (k % nx + 0.5) * cell, (k / nx + 0.5) * cell, a, b, rng.uniform(0.0, 2 * kPi));
+    s.p.vx[k] = rng.uniform(-v, v);
+    s.p.vy[k] = rng.uniform(-v, v);
+    s.p.omega[k] = rng.uniform(-w, w);
+  }
+  return s;
+}
+
+double kinetic_energy(const ParticleStore& p) {
+  double e = 0;
+  for (std::size_t i = 0; i < p.n_flowing; ++i)
+    e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]) + 0.5 / p.inv_inertia[i] * p.omega[i] * p.omega[i];
+  return e;
+}
+
+TEST(EllipseDynamics, AtAspectRatioOneTheEllipseLoopIsTheDiscLoop) {
+  // A squeezed polydisperse disc packing, frictional, with some spring history.
+  test::GasSpec g;
+  g.nx = 12;
+  g.ny = 8;
+  g.phi = 0.7;
+  g.poly = 0.0;
+  g.spin_rms = 1.0;
+  PairSystem discs = test::make_gas(g);
+  for (std::size_t i = 0; i < discs.p.size(); ++i) discs.p.radius[i] *= 1.1 + 0.05 * std::sin(3.0 * i);
+  ContactSpec spec;
+  const auto law = test::make_law<FrictionalDiscs>(spec, 1e-3);
+  PairSystem ell = discs;
+  ell.p.ellipses = true;
+  for (std::size_t i = 0; i < ell.p.size(); ++i) ell.p.minor[i] = ell.p.radius[i];
+  test::start(discs, law);
+  test::start(ell, law);
+  for (int k = 0; k < 20; ++k) {
+    test::verlet_step(discs, law, 1e-3);
+    test::verlet_step(ell, law, 1e-3);
+  }
+  double worst = 0, scale = 0;
+  for (std::size_t i = 0; i < discs.p.size(); ++i) {
+    worst = std::max({worst, std::abs(discs.p.fx[i] - ell.p.fx[i]), std::abs(discs.p.fy[i] - ell.p.fy[i]),
+                      std::abs(discs.p.torque[i] - ell.p.torque[i]), std::abs(discs.p.x[i] - ell.p.x[i])});
+    scale = std::max({scale, std::abs(discs.p.fx[i]), std::abs(discs.p.fy[i])});
+  }
+  EXPECT_GT(scale, 1.0) << "the packing should be loaded";
+  EXPECT_LT(worst, 1e-10 * scale);
+}
+
+// Newton's third law in 2D: the pair loop adds F and -F, and torques such
+// that the total angular momentum about any origin is conserved:
+// sum_i (x_i x F_i + tau_i) = 0 (a force at the contact point c: c x F - c x F).
+TEST(EllipseDynamics, ForcesAndTorquesConserveMomentumAndAngularMomentum) {
+  for (double alpha : {1.5, 3.0, 10.0}) {
+    PairSystem s = ellipse_gas(8, 8, alpha, 0.55, 0.3, 1.0, 1.0, 7);  // dense: lattice spacing < 2a overlaps
+    s.box = Box(1e3);                                                 // no periodic images: a free cloud
+    ContactSpec spec;
+    spec.friction = 0.5;
+    const auto law = test::make_law<FrictionalDiscs>(spec, 1e-3);
+    test::start(s, law);
+    test::verlet_step(s, law, 1e-4);  // load the springs and dashpots
+    double fx = 0, fy = 0, lz = 0, scale = 0;
+    int touching = 0;
+    for (std::size_t i = 0; i < s.p.size(); ++i) {
+      fx += s.p.fx[i];
+      fy += s.p.fy[i];
+      lz += s.p.x[i] * s.p.fy[i] - s.p.y[i] * s.p.fx[i] + s.p.torque[i];
+      scale = std::max(scale, std::hypot(s.p.fx[i], s.p.fy[i]));
+      touching += s.p.fx[i] != 0.0;
+    }
+    ASSERT_GT(touching, 10) << "alpha " << alpha;
+    EXPECT_LT(std::abs(fx), 1e-12 * scale * s.p.size()) << "alpha " << alpha;
+    EXPECT_LT(std::abs(fy), 1e-12 * scale * s.p.size()) << "alpha " << alpha;
+    EXPECT_LT(std::abs(lz), 1e-10 * scale * s.p.size()) << "alpha " << alpha;
+  }
+}
+
+// Total energy of a frictionless elastic gas: kinetic plus the normal springs'
+// k delta^2 / 2, the potential whose gradient the loop applies (for the
+// projection overlap along the PW normal this holds to the order the normal
+// is stationary; tested here, not assumed). Velocity Verlet conserves it up
+// to O(dt^2) per contact event.
+double gas_energy_drift(double dt_over_tc, int steps) {
+  PairSystem s = ellipse_gas(10, 10, 3.0, 0.75, 0.3, 1.0, 2.0, 11);
+  ContactSpec spec;
+  spec.restitution = 1.0;
+  spec.friction = 0.0;
+  spec.kn_over_P = 1e4;
+  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-3);
+  double m_small = 1e9;
+  for (std::size_t i = 0; i < s.p.size(); ++i) m_small = std::min(m_small, s.p.mass[i]);
+  const double dt = dt_over_tc * collision_time(0.5 * m_small, spec.kn_over_P);
+  // U = k delta^2 / 2 with delta = (1/s - 1) rho, from ellipse_contact directly (all pairs).
+  auto energy = [&] {
+    double e = kinetic_energy(s.p);
+    const auto& p = s.p;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const double dx = s.box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
+        if (std::hypot(dx, dy) >= p.radius[i] + p.radius[j]) continue;
+        const EllipseContact c = ellipse_contact(Ellipse{{p.x[i], p.y[i]}, p.radius[i], p.minor[i], p.theta[i]},
+                                                 Ellipse{{p.x[i] - dx, p.y[i] - dy}, p.radius[j], p.minor[j], p.theta[j]});
+        if (c.scale < 1.0) e += 0.5 * spec.kn_over_P * c.centre_line_overlap * c.centre_line_overlap;
+      }
+    return e;
+  };
+  test::start(s, law);
+  const double e0 = energy();
+  test::start(s, law);
+  for (int k = 0; k < steps; ++k) test::verlet_step(s, law, dt);
+  return std::abs(energy() - e0) / e0;
+}
+
+// Measured over 400 t_c: 1.8e-3, 2.9e-4, 1.2e-4, 2.9e-5 at t_c/25, /50, /100,
+// /200 — second order with the scatter of a sum of per-contact errors of
+// random sign (factor 16 over a factor 4 in dt; 2.5 to 6 per halving).
+// Before the force was made the gradient of a potential (projection overlap
+// along the PW normal, midpoint lever arm) the drift was 1.8e-2 and did not
+// fall with dt.
+TEST(EllipseDynamics, ElasticFrictionlessGasConservesEnergyToSecondOrder) {
+  const double coarse = gas_energy_drift(0.04, 10000), fine = gas_energy_drift(0.01, 40000);
+  std::printf("ellipse gas (alpha 3), energy drift over 400 t_c: %.3g at t_c/25, %.3g at t_c/100\n", coarse, fine);
+  EXPECT_LT(fine, 5e-4);
+  EXPECT_LT(fine, coarse / 8) << "not second order";
+}
+
+// Two ellipses colliding end to end along their common major axis: a central
+// 1D collision (delta = 2a - rho exactly, n along the axis), so it must
+// restitute exactly what two discs of the same mass, stiffness and step do
+// (tests/core/test_restitution.cpp validates that against the dashpot's
+// modified equation): equal to round-off, with no spin or sideways motion.
+double restitution_of(bool ellipses, double e) {
+  PairSystem s;
+  s.reorder_every = 0;
+  s.p.resize(2);
+  s.p.n_flowing = 2;
+  s.p.ellipses = ellipses;
+  s.box = Box(50.0);
+  const double a = 0.5 * std::sqrt(3.0), b = 0.5 / std::sqrt(3.0);
+  for (int k = 0; k < 2; ++k) {
+    set_ellipse(s.p, k, 25.0 + (k ? 1 : -1) * (a + 0.05), 5.0, a, ellipses ? b : a, 0.0);
+    s.p.mass[k] = kPi * a * b;  // the same mass for the discs of radius a
+    s.p.inv_mass[k] = 1 / s.p.mass[k];
+    s.p.vx[k] = k ? -0.5 : 0.5;
+  }
+  ContactSpec spec;
+  spec.restitution = e;
+  spec.friction = 0.0;
+  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-3);
+  const double dt = 0.005 * collision_time(0.5 * s.p.mass[0], spec.kn_over_P);
+  test::start(s, law);
+  for (int k = 0; k < 40000; ++k) test::verlet_step(s, law, dt);
+  EXPECT_NEAR(s.p.omega[0], 0.0, 1e-12);
+  EXPECT_NEAR(s.p.vy[0], 0.0, 1e-12);
+  return s.p.vx[1] - s.p.vx[0];  // approach speed 1
+}
+
+TEST(EllipseDynamics, HeadOnEndToEndCollisionRestitutesLikeDiscs) {
+  for (double e : {0.9, 0.5, 0.1}) {
+    const double ell = restitution_of(true, e), disc = restitution_of(false, e);
+    EXPECT_NEAR(ell, disc, 1e-9) << "e " << e;
+    EXPECT_NEAR(ell, e, 0.05 * e) << "e " << e;  // t_c/200: the dashpot's O(dt) error is a few per cent
+  }
+}
+
+// A T: ellipse i (major axis along y) stands with its end on the flat side of
+// ellipse j (along x), offset along x, so the contact lies off j's centre
+// line: the frictionless normal force there turns j.
+TEST(EllipseDynamics, FrictionlessEllipsesExchangeTorques) {
+  PairSystem s;
+  s.reorder_every = 0;
+  s.p.resize(2);
+  s.p.n_flowing = 2;
+  s.p.ellipses = true;
+  s.box = Box(50.0);
+  const double a = 1.5, b = 0.5;
+  // j lies along x at the origin; i stands on it (along y), at x = 0.8, just overlapping.
+  set_ellipse(s.p, 1, 25.0, 5.0, a, b, 0.0);
+  // j's top surface at x = 0.8 is at y = 5 + b sqrt(1 - (0.8/a)^2).
+  set_ellipse(s.p, 0, 25.8, 5.0 + b * std::sqrt(1 - 0.8 * 0.8 / (a * a)) + a - 0.01, a, b, kPi / 2);
+  ContactSpec spec;
+  spec.friction = 0.0;
+  spec.restitution = 1.0;
+  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-3);
+  test::start(s, law);
+  // The normal at the top of j (a flat-ish side) is close to +y; i is pushed
+  // up, j down, and the force on j acts at x ~ 0.8 right of its centre:
+  // torque on j = r x F with r = (0.8, b), F = (0, -f): -0.8 f (clockwise).
+  EXPECT_GT(s.p.fy[0], 0.0);
+  EXPECT_LT(s.p.fy[1], 0.0);
+  EXPECT_LT(s.p.torque[1], -0.5 * std::abs(s.p.fy[1]));
+  EXPECT_NEAR(s.p.torque[1], -0.8 * std::abs(s.p.fy[1]), 0.2 * std::abs(s.p.fy[1]));
+}
+
+}  // namespace
+}  // namespace rheo2d
