@@ -9,10 +9,10 @@
 namespace rheo2d::bench {
 namespace {
 
-void BM_ShearStep(benchmark::State& state) {
+void shear_step(benchmark::State& state, CellKind kind) {
   const int n = static_cast<int>(state.range(0));
   const double friction = state.range(1) / 10.0;
-  Replica& r = prepared_cell(n, friction);
+  Replica& r = prepared_cell(n, friction, kind);
   const std::int64_t chunk = 100;
   const auto builds0 = r.counters().list_builds;
   const auto steps0 = r.counters().steps;
@@ -25,8 +25,18 @@ void BM_ShearStep(benchmark::State& state) {
   state.counters["N"] = n;
   state.counters["friction"] = friction;
 }
+
+void BM_ShearStep(benchmark::State& state) { shear_step(state, CellKind::granular); }
 BENCHMARK(BM_ShearStep)
     ->ArgsProduct({{1000, 10000, 100000}, {4, 0}})
+    ->ArgNames({"N", "mu_x10"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+// The same cell of ellipses (alpha = 3): the ellipse/disc cost per particle-step.
+void BM_EllipseShearStep(benchmark::State& state) { shear_step(state, CellKind::ellipses); }
+BENCHMARK(BM_EllipseShearStep)
+    ->ArgsProduct({{1000, 10000}, {4, 0}})
     ->ArgNames({"N", "mu_x10"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);

@@ -41,14 +41,24 @@ inline Scene dense_suspension_scene(int n, double friction, bool lubrication) {
   return s;
 }
 
-enum class CellKind { granular, suspension, lubricated_suspension };
+// The granular cell with ellipses (alpha = 3) of the same equal-area
+// diameters, so the same N and (nearly) the same phi.
+inline Scene dense_ellipse_scene(int n, double friction) {
+  Scene s = dense_shear_scene(n, friction);
+  s.sizes.shape = ParticleShape::ellipse;
+  s.sizes.aspect_ratio = 3.0;
+  return s;
+}
+
+enum class CellKind { granular, suspension, lubricated_suspension, ellipses };
 
 inline Replica& prepared_cell(int n, double friction, CellKind kind = CellKind::granular) {
   static std::map<std::tuple<int, double, CellKind>, std::unique_ptr<Replica>> cache;
   auto& slot = cache[{n, friction, kind}];
   if (!slot) {
-    const Scene s = kind == CellKind::granular ? dense_shear_scene(n, friction)
-                                               : dense_suspension_scene(n, friction, kind == CellKind::lubricated_suspension);
+    const Scene s = kind == CellKind::granular   ? dense_shear_scene(n, friction)
+                    : kind == CellKind::ellipses ? dense_ellipse_scene(n, friction)
+                                                 : dense_suspension_scene(n, friction, kind == CellKind::lubricated_suspension);
     slot = std::make_unique<Replica>(s, 42);
     slot->prepare();
     // Into flowing steady state (the lubricated cell only briefly: it is slow).

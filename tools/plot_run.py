@@ -114,6 +114,8 @@ def _read(f, path):
     st.update(x=pos[:, 0], y=pos[:, 1], vx=vel[:, 0], vy=vel[:, 1])
     for name in ("radius", "species", "id", "group", "theta", "omega"):
         st[name] = part[f"{name}/value"][0]
+    # Ellipse runs store the semi-minor axes (radius is then the semi-major one).
+    st["minor_radius"] = part["minor_radius/value"][0] if "minor_radius" in part else st["radius"]
     run.state = st
     return run
 
@@ -202,7 +204,8 @@ def mean_flow(run):
 
 
 def plot_particles(ax, run, color="species"):
-    """(c) The final particles as true-size discs (data units, equal aspect),
+    """(c) The final particles at true size and orientation (discs, or ellipses
+    with major axis at theta; data units, equal aspect),
     periodic images drawn across the x boundary. color: "species" or "speed"
     (|v - mean flow|). Returns the collection (for a colour bar)."""
     st = run.state
@@ -229,7 +232,8 @@ def plot_particles(ax, run, color="species"):
     idx = np.concatenate(extra)
     dx = np.concatenate(shifts)
     offsets = np.column_stack([x[idx] + dx, y[idx]])
-    coll = EllipseCollection(2 * r[idx], 2 * r[idx], np.zeros(len(idx)), units="xy", offsets=offsets,
+    b = st["minor_radius"]
+    coll = EllipseCollection(2 * r[idx], 2 * b[idx], np.degrees(st["theta"][idx]), units="xy", offsets=offsets,
                              offset_transform=ax.transData, linewidths=0.15, edgecolors="0.15")
     if values is None:
         coll.set_facecolors(list(colours[idx]))

@@ -64,7 +64,7 @@ OrientedEllipse OrientedEllipse::from(const Ellipse& e) {
 }
 
 EllipseContact ellipse_contact(const OrientedEllipse& ei, const OrientedEllipse& ej,
-                               double lambda_guess) {
+                               double lambda_guess, double newton_tolerance) {
   const Sym2 mi = inverse_shape(ei), mj = inverse_shape(ej);
   const Eigen::Vector2d r = ej.centre - ei.centre;
   const double r2 = r.squaredNorm();
@@ -122,7 +122,7 @@ EllipseContact ellipse_contact(const OrientedEllipse& ei, const OrientedEllipse&
     const double next = newton >= lo && newton <= hi ? newton : 0.5 * (lo + hi);
     step = next - lambda;
     lambda = next;
-    if (next == newton ? std::abs(step) < kEllipseNewtonTol : hi - lo < kEllipseBracketTol) {
+    if (next == newton ? std::abs(step) < newton_tolerance : hi - lo < kEllipseBracketTol) {
       converged = true;
       break;
     }

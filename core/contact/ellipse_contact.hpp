@@ -182,8 +182,10 @@ inline constexpr double kEllipseNewtonTol = 1e-7;
 inline constexpr double kEllipseBracketTol = 1e-14;
 inline constexpr int kEllipseMaxIterations = 100;
 
+// newton_tolerance: the Newton step below which lambda is accepted (see
+// "Solver" above; the error left is ~ K tol^2, K <= 22).
 EllipseContact ellipse_contact(const OrientedEllipse& i, const OrientedEllipse& j,
-                               double lambda_guess = kEllipseLambdaAuto);
+                               double lambda_guess = kEllipseLambdaAuto, double newton_tolerance = kEllipseNewtonTol);
 EllipseContact ellipse_contact(const Ellipse& i, const Ellipse& j,
                                double lambda_guess = kEllipseLambdaAuto);
 

@@ -28,8 +28,9 @@
 // Otherwise:
 //  * the list culls by bounding circles (radius = semi-major axis a), so the
 //    loop first rejects pairs whose bounding circles do not overlap, then
-//    solves the contact, starting from the maximiser lambda cached for the
-//    list slot at the previous step (one Newton iteration in steady flow);
+//    those whose projections on the centre line do not (a separating axis,
+//    two square roots), and only then solves the contact, starting from the
+//    maximiser lambda cached for the list slot at the previous step;
 //  * the normal force does not pass through the centres, so frictionless
 //    ellipses exchange torques;
 //  * the relative velocity at c uses the lever arms c - x_i, c - x_j.
@@ -50,14 +51,30 @@
 
 namespace rheo2d {
 
+// Newton tolerance on lambda for forces: a step below 1e-5 leaves lambda
+// within ~22e-10 of lambda*; s and delta, stationary in lambda, are then
+// exact to ~1e-17, and the envelope derivatives (force, torque) to ~2e-9
+// relative. With a cached lambda that is usually one iteration (the default
+// 1e-7 asks for two in a dense flow).
+inline constexpr double kForceNewtonTolerance = 1e-5;
+
 // lambda: one cached maximiser per list slot (kEllipseLambdaAuto when unknown).
+// axis_x, axis_y: scratch for the major axes (cos, sin of theta), computed
+// once per call rather than once per pair.
 template <class Law, class Observer = NoContactObserver>
 void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
-                             aligned_vector<double>& lambda, const Law& law, Observer&& observe = {}) {
+                             aligned_vector<double>& lambda, aligned_vector<double>& axis_x,
+                             aligned_vector<double>& axis_y, const Law& law, Observer&& observe = {}) {
   const std::size_t n = list.offset.size() - 1;
   const std::uint32_t* __restrict nb = list.neighbor.data();
+  axis_x.resize(p.size());
+  axis_y.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    axis_x[i] = std::cos(p.theta[i]);
+    axis_y[i] = std::sin(p.theta[i]);
+  }
   for (std::size_t i = 0; i < n; ++i) {
-    const OrientedEllipse ei{{p.x[i], p.y[i]}, p.radius[i], p.minor[i], {std::cos(p.theta[i]), std::sin(p.theta[i])}};
+    const OrientedEllipse ei{{p.x[i], p.y[i]}, p.radius[i], p.minor[i], {axis_x[i], axis_y[i]}};
     double fxi = 0, fyi = 0, tqi = 0;
     for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
       const std::uint32_t j = nb[k];
@@ -74,10 +91,25 @@ void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& l
         lambda[k] = kEllipseLambdaAuto;
         continue;
       }
+      // The cheap oriented test: the half-widths along the centre line,
+      // h(u) = sqrt(b^2 + (a^2 - b^2)(e.u)^2), must overlap, or the line
+      // separates them (rejects most pairs whose bounding circles overlap).
+      {
+        const double r2 = dx * dx + dy * dy;
+        const double ai = p.radius[i], bi = p.minor[i], aj = p.radius[j], bj = p.minor[j];
+        const double ci = axis_x[i] * dx + axis_y[i] * dy, cj = axis_x[j] * dx + axis_y[j] * dy;
+        const double hi2 = bi * bi * r2 + (ai * ai - bi * bi) * ci * ci;  // (rho h_i)^2
+        const double hj2 = bj * bj * r2 + (aj * aj - bj * bj) * cj * cj;
+        const double sum = std::sqrt(hi2) + std::sqrt(hj2);                // rho (h_i + h_j)
+        if (sum <= r2) {
+          no_contact();
+          lambda[k] = kEllipseLambdaAuto;
+          continue;
+        }
+      }
       // j at its nearest image relative to i.
-      const OrientedEllipse ej{{p.x[i] - dx, p.y[i] - dy}, p.radius[j], p.minor[j],
-                               {std::cos(p.theta[j]), std::sin(p.theta[j])}};
-      const EllipseContact g = ellipse_contact(ei, ej, lambda[k]);
+      const OrientedEllipse ej{{p.x[i] - dx, p.y[i] - dy}, p.radius[j], p.minor[j], {axis_x[j], axis_y[j]}};
+      const EllipseContact g = ellipse_contact(ei, ej, lambda[k], kForceNewtonTolerance);
       lambda[k] = g.lambda;
       if (!(g.scale < 1.0) || g.scale <= 0.0) {  // apart (coincident centres: no direction, skipped)
         no_contact();
@@ -90,8 +122,9 @@ void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& l
       auto shape = [](const OrientedEllipse& e) {
         return Eigen::Matrix2d(e.b * e.b * Eigen::Matrix2d::Identity() + (e.a * e.a - e.b * e.b) * e.axis * e.axis.transpose());
       };
-      const Eigen::Matrix2d cm = (1 - lam) * shape(ei) + lam * shape(ej);
-      const Eigen::Vector2d v = cm.inverse() * r;
+      const Eigen::Matrix2d cm = (1 - lam) * shape(ei) + lam * shape(ej);  // symmetric positive definite
+      const double det = cm(0, 0) * cm(1, 1) - cm(0, 1) * cm(0, 1);
+      const Eigen::Vector2d v((cm(1, 1) * r.x() - cm(0, 1) * r.y()) / det, (cm(0, 0) * r.y() - cm(0, 1) * r.x()) / det);
       const Eigen::Vector2d ds_dxi = -lam * (1 - lam) * v / sc;
       auto spin_term = [&](const OrientedEllipse& e) {
         const Eigen::Vector2d m(-e.axis.y(), e.axis.x());

@@ -273,3 +273,52 @@ TEST(OverdampedDrive, OscillationFollowsTheImposedStrainAndAccumulatesFourAmplit
 
 }  // namespace
 }  // namespace rheo2d
+
+namespace rheo2d {
+namespace {
+
+// A torque-free ellipse in the overdamped integrator (overdamped_velocities
+// with the ellipse law, then drift) turns at the drag law's rate: it sweeps
+// an angle 2 pi in Jeffery's period T = 2 pi (alpha + 1/alpha) / gamma_dot,
+// fastest across the flow (omega = -gamma_dot alpha^2 / (alpha^2 + 1) at
+// theta = 90 degrees) and slowest along it (-gamma_dot / (alpha^2 + 1)).
+// Forward Euler is first order: with T/20000 steps the period is within 1e-3.
+TEST(OverdampedDrag, AFreeEllipseTurnsAtJefferysRateAndPeriod) {
+  for (double alpha : {1.5, 3.0, 6.0}) {
+    ParticleStore p;
+    p.resize(1);
+    p.n_flowing = 1;
+    p.ellipses = true;
+    const double a = 0.5 * std::sqrt(alpha), b = 0.5 / std::sqrt(alpha);
+    p.radius[0] = a;
+    p.minor[0] = b;
+    p.x[0] = 2.0;
+    p.y[0] = 3.0;
+    const double rate = 0.8;
+    const ImposedShearFlow flow{rate, 3.0};  // at the particle's height u_inf = 0
+    const StokesDragParams params{1.0, DragScaling::source};
+    const EllipseDragCoefficients c = ellipse_drag_coefficients(alpha);
+    const double period = 2 * test::kPi * (alpha + 1 / alpha) / rate;
+    const Box box(100.0);
+    // Rates at the two extremes.
+    p.theta[0] = test::kPi / 2;
+    overdamped_velocities(p, flow, params, &c);
+    EXPECT_NEAR(p.omega[0], -rate * alpha * alpha / (alpha * alpha + 1), 1e-12);
+    p.theta[0] = 0.0;
+    overdamped_velocities(p, flow, params, &c);
+    EXPECT_NEAR(p.omega[0], -rate / (alpha * alpha + 1), 1e-12);
+    EXPECT_NEAR(p.vx[0], 0.0, 1e-15);
+    // A full turn.
+    const double dt = period / 20000;
+    double t = 0;
+    while (p.theta[0] > -2 * test::kPi) {
+      overdamped_velocities(p, flow, params, &c);
+      drift(p, box, dt);
+      t += dt;
+    }
+    EXPECT_NEAR(t, period, 1e-3 * period) << "alpha " << alpha;
+  }
+}
+
+}  // namespace
+}  // namespace rheo2d
