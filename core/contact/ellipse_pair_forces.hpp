@@ -153,21 +153,8 @@ void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& l
       // v + omega z x r, z x (x, y) = (-y, x)
       const double ux = p.vx[i] - p.omega[i] * riy - (p.vx[j] - p.omega[j] * rjy);
       const double uy = p.vy[i] + p.omega[i] * rix - (p.vy[j] + p.omega[j] * rjx);
-      c.un = ux * c.nx + uy * c.ny;
-      c.utx = ux - c.un * c.nx;
-      c.uty = uy - c.un * c.ny;
-      c.m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-      c.sqrt_m_eff = std::sqrt(c.m_eff);
-
-      const double fn = law.normal.force(c);
-      double ftx = 0, fty = 0;
-      if constexpr (Law::needs_history) {
-        law.tangential.force(c, fn, history.sx[k], history.sy[k], ftx, fty);
-      } else {
-        double no_sx = 0, no_sy = 0;
-        law.tangential.force(c, fn, no_sx, no_sy, ftx, fty);
-      }
-      const double Fx = fn * c.nx + ftx, Fy = fn * c.ny + fty;
+      double Fx, Fy;
+      contact_force(law, c, ux, uy, p.inv_mass[i] + p.inv_mass[j], history, k, Fx, Fy);
       fxi += Fx;
       fyi += Fy;
       tqi += rix * Fy - riy * Fx;

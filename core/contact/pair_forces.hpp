@@ -20,6 +20,30 @@ struct NoContactObserver {
   void operator()(std::uint32_t, std::uint32_t, double, double, double, double) const {}
 };
 
+// The contact law applied to one touching pair whose normal and overlap are
+// set in c: the relative velocity (ux, uy) at the contact point completes the
+// kinematics, then normal force, tangential spring (history slot k, if the law
+// keeps one) and the total force on i. Shared by the disc and ellipse loops.
+template <class Law>
+inline void contact_force(const Law& law, ContactKinematics& c, double ux, double uy, double inv_mass_sum,
+                          PairHistory& history, std::uint32_t k, double& Fx, double& Fy) {
+  c.un = ux * c.nx + uy * c.ny;
+  c.utx = ux - c.un * c.nx;
+  c.uty = uy - c.un * c.ny;
+  c.m_eff = 1.0 / inv_mass_sum;
+  c.sqrt_m_eff = std::sqrt(c.m_eff);
+  const double fn = law.normal.force(c);
+  double ftx = 0, fty = 0;
+  if constexpr (Law::needs_history) {
+    law.tangential.force(c, fn, history.sx[k], history.sy[k], ftx, fty);
+  } else {
+    double no_sx = 0, no_sy = 0;
+    law.tangential.force(c, fn, no_sx, no_sy, ftx, fty);
+  }
+  Fx = fn * c.nx + ftx;
+  Fy = fn * c.ny + fty;
+}
+
 // Adds contact forces and torques into p.fx, p.fy, p.torque (not zeroed here).
 template <class Law, class Observer = NoContactObserver>
 void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
@@ -62,21 +86,8 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
       const double spin = ai * om[i] + aj * om[j];
       const double ux = vx[i] - vx[j] + spin * c.ny;
       const double uy = vy[i] - vy[j] - spin * c.nx;
-      c.un = ux * c.nx + uy * c.ny;
-      c.utx = ux - c.un * c.nx;
-      c.uty = uy - c.un * c.ny;
-      c.m_eff = 1.0 / (im[i] + im[j]);
-      c.sqrt_m_eff = std::sqrt(c.m_eff);
-
-      const double fn = law.normal.force(c);
-      double ftx = 0, fty = 0;
-      if constexpr (Law::needs_history) {
-        law.tangential.force(c, fn, history.sx[k], history.sy[k], ftx, fty);
-      } else {
-        double no_sx = 0, no_sy = 0;
-        law.tangential.force(c, fn, no_sx, no_sy, ftx, fty);
-      }
-      const double Fx = fn * c.nx + ftx, Fy = fn * c.ny + fty;
+      double Fx, Fy;
+      contact_force(law, c, ux, uy, im[i] + im[j], history, k, Fx, Fy);
       // torque on i: (c - x_i) x F with c - x_i = -a_i n; on j: (c - x_j) x (-F), c - x_j = a_j n
       const double nxF = c.nx * Fy - c.ny * Fx;
       fxi += Fx;
