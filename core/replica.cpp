@@ -427,16 +427,45 @@ void Replica::prepare() {
     m.run_steps(1, false);
   }
   m.hold_top = false;
-  for (;;) {
-    m.run_steps(chunk, false);
-    const Sample s = measure_sample(m.snapshot(), 0.0);
-    const bool still = s.kinetic_energy < prep.rest_kinetic &&
-                       std::abs(m.walls.net_force_y(lx)) < prep.rest_force * m.walls.pressure * lx &&
-                       std::abs(m.walls.vy_top) < std::sqrt(prep.rest_kinetic);
-    if (still) break;
-    if (m.time > prep.max_time)
-      throw ReplicaFailure("preparation did not come to rest within t = " + std::to_string(prep.max_time),
-                           "raise preparation.max_time or preparation.damping", m.step_count);
+  // Until at rest, or fail once the clock passes `deadline`.
+  auto settle = [&](double deadline) {
+    for (;;) {
+      m.run_steps(chunk, false);
+      const Sample s = measure_sample(m.snapshot(), 0.0);
+      const bool still = s.kinetic_energy < prep.rest_kinetic &&
+                         std::abs(m.walls.net_force_y(lx)) < prep.rest_force * m.walls.pressure * lx &&
+                         std::abs(m.walls.vy_top) < std::sqrt(prep.rest_kinetic);
+      if (still) break;
+      if (m.time > deadline)
+        throw ReplicaFailure("preparation did not come to rest within t = " + std::to_string(prep.max_time),
+                             "raise preparation.max_time or preparation.damping", m.step_count);
+    }
+  };
+  settle(prep.max_time);
+  if (prep.kind == PreparationKind::presheared) {
+    // Steady shear in the scene's own dynamics (its law and step), then stop
+    // the walls and settle as above.
+    const ShearDrive scene_drive = m.drive;
+    Scene steady = m.scene;
+    steady.drive.kind = DriveKind::steady;
+    m.drive = make_shear_drive(steady);
+    m.damping = 0.0;
+    m.preparing = false;
+    m.dt = m.time_step.dt;  // the step the scene's contact law integrates with
+    m.shearing = true;
+    m.strain = m.accumulated = 0.0;
+    m.shear_rate = m.drive.steady_rate;
+    m.forces_valid = false;
+    const auto steps = static_cast<std::int64_t>(std::ceil(prep.preshear_strain / (m.shear_rate * m.dt)));
+    m.run_steps(steps, false);
+    m.drive = scene_drive;
+    m.shearing = false;
+    m.shear_rate = 0.0;
+    m.damping = prep.damping;
+    m.preparing = true;
+    m.dt = m.preparation_step.dt;
+    m.forces_valid = false;
+    settle(m.time + prep.max_time);
   }
   m.damping = 0.0;
   m.preparing = false;

@@ -19,6 +19,7 @@ enum class FluidKind { none, stokes };
 enum class DragScaling { source, diameter };
 enum class DriveKind { steady, oscillatory };
 enum class RateControl { inertial_number, viscous_number };
+enum class PreparationKind { random, presheared };
 
 struct SizeSpec {
   // Ellipses: semi-axes a = (d/2) sqrt(alpha), b = (d/2) / sqrt(alpha), d the
@@ -124,6 +125,13 @@ struct IntegrationSpec {
 };
 
 struct PreparationSpec {
+  // random: random positions and orientations, settled at rest under P.
+  // presheared: then steady shear in the scene's dynamics, at the scene's
+  // number taken as a steady one, to preshear_strain; the drive stops and the
+  // packing settles again as before, keeping the order the shear made
+  // (aligned ellipses).
+  PreparationKind kind = PreparationKind::random;
+  double preshear_strain = 5.0;
   double damping = 1.0;        // background damping rate (units sqrt(P/rho)/<d>) while settling
   double swell_time = 10.0;    // time over which radii grow from their start to full size
   double rest_kinetic = 1e-8;  // at rest: kinetic energy per particle / (P <d>^2) below this

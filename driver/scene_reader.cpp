@@ -242,6 +242,8 @@ constexpr EnumName<GravityKind> gravity_kinds[] = {
 
 constexpr EnumName<ParticleShape> particle_shapes[] = {
     {"disc", ParticleShape::disc}, {"ellipse", ParticleShape::ellipse}};
+constexpr EnumName<PreparationKind> preparation_kinds[] = {
+    {"random", PreparationKind::random}, {"presheared", PreparationKind::presheared}};
 constexpr EnumName<DynamicsKind> dynamics_kinds[] = {
     {"inertial", DynamicsKind::inertial}, {"overdamped", DynamicsKind::overdamped}};
 constexpr EnumName<FluidKind> fluid_kinds[] = {{"none", FluidKind::none}, {"stokes", FluidKind::stokes}};
@@ -353,6 +355,9 @@ void visit_scene(S& s, V& v) {
   v.end_table();
 
   v.table("preparation", "Settling the inserted particles under pressure before shearing");
+  v.choice("kind", s.preparation.kind, preparation_kinds,
+           "random (settled at rest), or presheared (then steady shear to preshear_strain, stopped, settled)");
+  v.field("preshear_strain", s.preparation.preshear_strain, above(0), "presheared: the steady strain before the stop");
   v.field("damping", s.preparation.damping, at_least(0), "background damping rate in sqrt(P/rho)/<d> (0: none)");
   v.field("swell_time", s.preparation.swell_time, above(0),
           "time over which the radii grow from their no-overlap start to full size");

@@ -237,3 +237,42 @@ TEST(EllipseDynamics, FrictionlessEllipsesExchangeTorques) {
 
 }  // namespace
 }  // namespace rheo2d
+
+#include "replica.hpp"
+
+namespace rheo2d {
+namespace {
+
+// The two preparations of Paper I for alpha = 3 ellipses: random leaves the
+// axes isotropic (S2 at the finite-N floor, ~ sqrt(pi / (4N)) = 0.06 for 200,
+// plus the ordering walls and compression induce), presheared leaves them
+// aligned by the shear (S2 well above it, the director near the flow
+// direction). Inertial, 200 ellipses, a strain of 2 of preshear at I = 0.2.
+TEST(EllipsePreparation, PreshearedEllipsesAreAlignedAndRandomOnesAreNot) {
+  Scene sc;
+  sc.sizes.shape = ParticleShape::ellipse;
+  sc.sizes.aspect_ratio = 3.0;
+  sc.sizes.kind = SizeKind::flat;
+  sc.sizes.polydispersity = 0.2;
+  sc.cell.n_particles = 200;
+  sc.cell.width = 14.0;
+  sc.contact.kn_over_P = 1e3;
+  sc.drive.inertial_number = 0.2;
+  sc.preparation.preshear_strain = 2.0;
+  auto prepared = [&](PreparationKind kind) {
+    sc.preparation.kind = kind;
+    Replica r(sc, 13);
+    r.prepare();
+    return r.sample();
+  };
+  const Sample random = prepared(PreparationKind::random), sheared = prepared(PreparationKind::presheared);
+  std::printf("random: S2 %.3f director %.1f deg; presheared: S2 %.3f director %.1f deg (to y)\n", random.s2,
+              random.director_angle, sheared.s2, sheared.director_angle);
+  EXPECT_LT(random.s2, 0.3);
+  EXPECT_GT(sheared.s2, random.s2 + 0.15);
+  // Sheared ellipses align close to the flow direction x, far from y-hat.
+  EXPECT_GT(std::abs(sheared.director_angle), 45.0);
+}
+
+}  // namespace
+}  // namespace rheo2d

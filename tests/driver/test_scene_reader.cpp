@@ -447,7 +447,11 @@ TEST(SceneReader, RoundTripOfANonDefaultScene) {
   s.integration.skin = 0.45;
   s.integration.reorder_every = 7;
   s.integration.health_every = 333;
-  s.preparation = {0.0, 3.5e-11, 1234.5};
+  s.preparation.kind = PreparationKind::presheared;
+  s.preparation.preshear_strain = 2.5;
+  s.preparation.damping = 0.0;
+  s.preparation.swell_time = 3.5e-11;
+  s.preparation.rest_kinetic = 1234.5;
   s.sampling.total_strain = 20.0;
   s.sampling.start_strain = 10.5;
   s.sampling.every_strain = 0.01;
