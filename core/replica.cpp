@@ -81,6 +81,8 @@ struct Replica::Impl {
   void compute_forces(const Law& law, Observer&& observe);
   template <class Law>
   void evaluate_from_scratch(const Law& law);
+  template <class Law, class Observer>
+  void move_and_evaluate(const Law& law, Observer&& observe);
   void advance_clock();
   template <class Law, class Observer>
   void step_once(const Law& law, Observer&& observe);
@@ -279,6 +281,20 @@ void Replica::Impl::evaluate_from_scratch(const Law& law_now) {
   compute_forces(law_now, NoContactObserver{});
 }
 
+// The part of a step both integrators share: positions (particles and top
+// wall) advance with the velocities they have, the clock and the walls
+// follow, the list is rebuilt if needed, and the forces of the new
+// configuration are evaluated.
+template <class Law, class Observer>
+void Replica::Impl::move_and_evaluate(const Law& law_now, Observer&& observe) {
+  drift(sys.p, sys.box, dt);
+  walls.y_top += dt * walls.vy_top;
+  advance_clock();
+  walls.place(sys.p, sys.box, shear_rate * walls.gap());
+  if (sys.rebuild_if_needed(strain, walls.y_bottom, Law::needs_history)) ++counters.list_builds;
+  compute_forces(law_now, std::forward<Observer>(observe));
+}
+
 // Time, strains and the top wall's x-shift over one step at the drive's rate.
 // Steady: increments of gamma_dot dt; oscillatory: the exact gamma(t), so the
 // phase does not drift over thousands of periods, and the wall moves by the
@@ -325,12 +341,7 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe) {
   }
   kick(p, h);
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
-  drift(p, sys.box, dt);
-  walls.y_top += dt * walls.vy_top;
-  advance_clock();
-  walls.place(p, sys.box, shear_rate * walls.gap());
-  if (sys.rebuild_if_needed(strain, walls.y_bottom, Law::needs_history)) ++counters.list_builds;
-  compute_forces(law_now, std::forward<Observer>(observe));
+  move_and_evaluate(law_now, std::forward<Observer>(observe));
   kick(p, h);
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
 }
@@ -368,12 +379,7 @@ void Replica::Impl::step_overdamped(const Law& law_now, Observer&& observe) {
     solve();
     forces_valid = true;
   }
-  drift(p, sys.box, dt);
-  walls.y_top += dt * walls.vy_top;
-  advance_clock();
-  walls.place(p, sys.box, shear_rate * walls.gap());
-  if (sys.rebuild_if_needed(strain, walls.y_bottom, Law::needs_history)) ++counters.list_builds;
-  compute_forces(law_now, std::forward<Observer>(observe));
+  move_and_evaluate(law_now, std::forward<Observer>(observe));
   solve();
 }
 

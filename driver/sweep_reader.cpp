@@ -876,7 +876,12 @@ double estimated_particle_steps(const Scene& scene) {
   const ShearDrive drive = make_shear_drive(scene);
   const double mean_rate =
       drive.kind == DriveKind::steady ? drive.steady_rate : 2.0 / std::numbers::pi * drive.rate_scale();
-  const double shear_steps = scene.sampling.total_strain / (mean_rate * ts.dt);
+  double shear_steps = scene.sampling.total_strain / (mean_rate * ts.dt);
+  if (scene.preparation.kind == PreparationKind::presheared) {
+    Scene steady = scene;
+    steady.drive.kind = DriveKind::steady;
+    shear_steps += scene.preparation.preshear_strain / (make_shear_drive(steady).steady_rate * ts.dt);
+  }
   return static_cast<double>(scene.cell.n_particles) * (prep_time / ts.dt + shear_steps);
 }
 

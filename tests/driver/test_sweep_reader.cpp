@@ -675,6 +675,12 @@ TEST(SweepReader, EstimatedParticleStepsFollowTheFormula) {
   Scene t = s;
   t.cell.n_particles = 1000;
   EXPECT_DOUBLE_EQ(estimated_particle_steps(t), 2 * estimated_particle_steps(s));
+  // A pre-sheared preparation adds its steady strain at the scene's rate.
+  Scene u = s;
+  u.preparation.kind = PreparationKind::presheared;
+  u.preparation.preshear_strain = 3;
+  EXPECT_NEAR(estimated_particle_steps(u), estimated_particle_steps(s) + 500 * 3 / (0.05 * dt),
+              1e-6 * estimated_particle_steps(u));
 }
 
 TEST(SweepReader, TaskTableMentionsEveryTask) {
