@@ -61,14 +61,7 @@ double kinetic_energy(const ParticleStore& p) {
 
 TEST(EllipseDynamics, AtAspectRatioOneTheEllipseLoopIsTheDiscLoop) {
   // A squeezed polydisperse disc packing, frictional, with some spring history.
-  test::GasSpec g;
-  g.nx = 12;
-  g.ny = 8;
-  g.phi = 0.7;
-  g.poly = 0.0;
-  g.spin_rms = 1.0;
-  PairSystem discs = test::make_gas(g);
-  for (std::size_t i = 0; i < discs.p.size(); ++i) discs.p.radius[i] *= 1.1 + 0.05 * std::sin(3.0 * i);
+  PairSystem discs = test::squeezed_disc_block([](std::size_t i) { return 1.1 + 0.05 * std::sin(3.0 * i); });
   ContactSpec spec;
   const auto law = test::make_law<FrictionalDiscs>(spec, 1e-3);
   PairSystem ell = discs;

@@ -163,6 +163,23 @@ inline PairSystem make_gas(const GasSpec& g) {
   return s;
 }
 
+// A 12 x 8 block of equal discs (lattice packing 0.7, random velocities and
+// spins) squeezed into overlap: disc k's radius is multiplied by squeeze(k),
+// its mass and inertia follow (density 1). Loaded packings for force tests.
+template <class Squeeze>
+PairSystem squeezed_disc_block(Squeeze&& squeeze) {
+  GasSpec g;
+  g.nx = 12;
+  g.ny = 8;
+  g.phi = 0.7;
+  g.poly = 0.0;
+  g.spin_rms = 1.0;
+  PairSystem s = make_gas(g);
+  for (std::size_t i = 0; i < s.p.size(); ++i)
+    set_disc(s.p, i, s.p.x[i], s.p.y[i], s.p.radius[i] * squeeze(i));
+  return s;
+}
+
 struct PackingSpec {
   int nx = 16, ny = 12;   // triangular lattice of flowing discs
   double spacing = 1.0;   // lattice constant a

@@ -100,21 +100,8 @@ TEST(OverdampedDrag, WithInertiaADiscRelaxesToTheLocalFlowAtTheDragRate) {
 // tangential forces and torques. After the velocity solve, every particle's
 // drag (written here from PHYSICS.md section 3) cancels its contact load.
 TEST(OverdampedDrag, ForceAndTorqueBalanceHoldOnEveryParticle) {
-  test::GasSpec g;
-  g.nx = 12;
-  g.ny = 8;
-  g.phi = 0.7;
-  g.poly = 0.0;
-  g.spin_rms = 1.0;
-  PairSystem s = test::make_gas(g);
-  // Squeeze the block so discs overlap, then take some velocities so the
-  // tangential springs and dashpots are loaded.
-  for (std::size_t i = 0; i < s.p.size(); ++i) {
-    s.p.radius[i] *= 1.15;
-    s.p.mass[i] = kPi * s.p.radius[i] * s.p.radius[i];
-    s.p.inv_mass[i] = 1 / s.p.mass[i];
-    s.p.inv_inertia[i] = 2 / (s.p.mass[i] * s.p.radius[i] * s.p.radius[i]);
-  }
+  // Squeezed so discs overlap; then some steps load the tangential springs.
+  PairSystem s = test::squeezed_disc_block([](std::size_t) { return 1.15; });
   ContactSpec spec;
   spec.restitution = 1.0;
   const auto law = test::make_law<FrictionalDiscs>(spec, 1e-3);
