@@ -2,6 +2,9 @@
 // Prepared dense shear cells shared by the benchmarks, built once per
 // (N, friction) and cached for the process: preparing 10^5 discs costs far more
 // than the timed loop.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -50,7 +53,36 @@ inline Scene dense_ellipse_scene(int n, double friction) {
   return s;
 }
 
-enum class CellKind { granular, suspension, lubricated_suspension, ellipses };
+// The LAMMPS comparison's scene (issue 6, tools/peer/): a square Lees–Edwards
+// box of bidisperse discs d = 1 and 1.4 (50:50 by number) at phi = 0.83,
+// k_n = 1e4, k_t = k_n / 2, e = 0.1, dt = t_c / 50 of the small pair, skin
+// 0.3 d_small, shear rate 0.1 in units where d_small = 1 and rho = 1. Here
+// lengths are in the number-mean diameter (d_small = 1/1.2), so the skin is
+// 0.25 <d> and the rate that gives the same strain per step is 0.1 x 1.2
+// (t_c scales as the length: k_n / P and rho fixed).
+inline Scene peer_scene(int n, double friction) {
+  Scene s;
+  s.cell.boundary = Boundary::lees_edwards;
+  s.cell.n_particles = n;
+  s.cell.packing_fraction = 0.83;
+  s.sizes.kind = SizeKind::bidisperse;
+  s.sizes.size_ratio = 1.4;
+  s.sizes.big_area_fraction = 1.96 / 2.96;  // 50:50 by number
+  const double d_small = 1.0 / 1.2, d_big = 1.4 / 1.2;
+  const double area = n * 0.25 * 3.141592653589793 * 0.5 * (d_small * d_small + d_big * d_big);
+  s.cell.width = std::sqrt(area / s.cell.packing_fraction);
+  s.contact.kn_over_P = 1e4;
+  s.contact.kt_over_kn = 0.5;
+  s.contact.restitution = 0.1;
+  s.contact.friction = friction;
+  s.integration.skin = 0.3 * d_small;
+  s.drive.inertial_number = 0.1 * 1.2;
+  s.preparation.swell_time = 1.0;
+  s.preparation.rest_kinetic = 1e-2;
+  return s;
+}
+
+enum class CellKind { granular, suspension, lubricated_suspension, ellipses, peer };
 
 inline Replica& prepared_cell(int n, double friction, CellKind kind = CellKind::granular) {
   static std::map<std::tuple<int, double, CellKind>, std::unique_ptr<Replica>> cache;
@@ -58,6 +90,7 @@ inline Replica& prepared_cell(int n, double friction, CellKind kind = CellKind::
   if (!slot) {
     const Scene s = kind == CellKind::granular   ? dense_shear_scene(n, friction)
                     : kind == CellKind::ellipses ? dense_ellipse_scene(n, friction)
+                    : kind == CellKind::peer     ? peer_scene(n, friction)
                                                  : dense_suspension_scene(n, friction, kind == CellKind::lubricated_suspension);
     slot = std::make_unique<Replica>(s, 42);
     slot->prepare();
@@ -65,6 +98,25 @@ inline Replica& prepared_cell(int n, double friction, CellKind kind = CellKind::
     slot->shear_to(kind == CellKind::lubricated_suspension ? 0.01 : 0.2);
   }
   return *slot;
+}
+
+// One timed benchmark of 100-step chunks on a prepared cell, with the
+// counters every step benchmark reports.
+inline void shear_step(benchmark::State& state, CellKind kind) {
+  const int n = static_cast<int>(state.range(0));
+  const double friction = state.range(1) / 10.0;
+  Replica& r = prepared_cell(n, friction, kind);
+  const std::int64_t chunk = 100;
+  const auto builds0 = r.counters().list_builds;
+  const auto steps0 = r.counters().steps;
+  for (auto _ : state) r.step(chunk);
+  state.SetItemsProcessed(state.iterations() * chunk * n);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * chunk * n), benchmark::Counter::kIsRate);
+  state.counters["steps_per_rebuild"] = static_cast<double>(r.counters().steps - steps0) /
+                                        std::max<std::int64_t>(1, r.counters().list_builds - builds0);
+  state.counters["N"] = n;
+  state.counters["friction"] = friction;
 }
 
 }  // namespace rheo2d::bench

@@ -42,7 +42,8 @@ HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairLi
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = pairs.offset[i]; k < pairs.offset[i + 1]; ++k) {
       const std::uint32_t j = pairs.neighbor[k];
-      const double dx = box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
+      double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+      box.minimum_image(dx, dy);
       double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy);
       double smaller = 2.0 * std::min(p.radius[i], p.radius[j]);
       if (p.ellipses && overlap > 0) {

@@ -55,6 +55,7 @@ struct Replica::Impl {
   std::int64_t step_count = 0;
   bool forces_valid = false, prepared = false, shearing = false;
   bool hold_top = false;  // top wall fixed in y (while the particles swell)
+  bool lees_edwards = false;  // no walls: the box is periodic in y with sheared images, at fixed volume
   RunCounters counters;
   ProfileAccumulator profiles;
   std::vector<ContactRecord> contacts;
@@ -64,7 +65,9 @@ struct Replica::Impl {
   Impl(const Scene& s, std::uint64_t seed)
       : scene(s), rng(seed), law(FrictionlessDiscs{}),
         profiles(std::max(1, static_cast<int>(std::lround(
-                                 nominal_gap(s.sizes, s.cell.n_particles, s.cell.width) / s.sampling.bin_width)))) {
+                                 nominal_gap(s.sizes, s.cell.n_particles, s.cell.width,
+                                             s.cell.boundary == Boundary::lees_edwards ? s.cell.packing_fraction : 0.8) /
+                                 s.sampling.bin_width)))) {
     set_up();
   }
 
@@ -105,7 +108,7 @@ struct Replica::Impl {
   }
   // A sample of `snap`, stamped with the current time, strain and step.
   Sample measure(const Snapshot& snap) const {
-    Sample s = measure_sample(snap, scene.sampling.wall_margin, scene.sampling.bin_width);
+    Sample s = measure_sample(snap, lees_edwards ? 0.0 : scene.sampling.wall_margin, scene.sampling.bin_width);
     s.time = time;
     s.strain = accumulated;
     s.shear_strain = strain;
@@ -119,14 +122,17 @@ struct Replica::Impl {
 void Replica::Impl::set_up() {
   const double P = 1.0;  // stress unit
   walls.pressure = P;
+  lees_edwards = scene.cell.boundary == Boundary::lees_edwards;
   sys.box = Box(scene.cell.width);
   sys.list = VerletList(scene.integration.skin);
   sys.reorder_every = scene.integration.reorder_every;
 
   const int n = scene.cell.n_particles;
   SizeDraw flow = draw_flowing_sizes(scene.sizes, n, rng);
-  SizeDraw bottom = draw_wall_row(scene.sizes, sys.box.lx, rng);
-  SizeDraw top = draw_wall_row(scene.sizes, sys.box.lx, rng);
+  // Lees–Edwards: no wall rows; the walls object stays, particle-less and
+  // held, as the box's y-range (y_bottom = 0, y_top = L_y) for the observables.
+  SizeDraw bottom = lees_edwards ? SizeDraw{} : draw_wall_row(scene.sizes, sys.box.lx, rng);
+  SizeDraw top = lees_edwards ? SizeDraw{} : draw_wall_row(scene.sizes, sys.box.lx, rng);
   auto& p = sys.p;
   p.resize(n + bottom.diameter.size() + top.diameter.size());
   p.n_flowing = n;
@@ -166,6 +172,12 @@ void Replica::Impl::set_up() {
 
   double wall_dmax = 0;
   for (std::size_t i = p.n_flowing; i < p.size(); ++i) wall_dmax = std::max(wall_dmax, 2 * p.radius[i]);
+  if (lees_edwards) {
+    double area = 0;
+    for (int i = 0; i < n; ++i) area += p.mass[i];  // rho = 1: mass = area
+    sys.box = Box::lees_edwards(scene.cell.width, area / (scene.cell.width * scene.cell.packing_fraction));
+    hold_top = true;
+  }
   place_on_lattice(flow, wall_dmax);
   swell_now = swell_built = swell_start;
   largest_full_diameter = 2.0 * semi_axes(scene.sizes, *std::max_element(flow.diameter.begin(), flow.diameter.end())).a;
@@ -208,7 +220,8 @@ void Replica::Impl::place_on_lattice(const SizeDraw& sizes, double wall_dmax) {
   const double lx = sys.box.lx;
   double area = 0;
   for (int i = 0; i < n; ++i) area += p.mass[i];  // rho = 1: mass = area
-  const double fill = area / (lx * scene.cell.insertion_packing);
+  // Lees–Edwards: the lattice fills the box (y_top = L_y below).
+  const double fill = lees_edwards ? sys.box.ly : area / (lx * scene.cell.insertion_packing);
   // Square-ish cells: cols * rows >= n with cell aspect near 1.
   int cols = std::max(1, static_cast<int>(std::round(std::sqrt(n * lx / fill))));
   cols = std::min(cols, static_cast<int>(std::floor(lx / (0.5 * dmax))));
@@ -276,6 +289,7 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
 // rebuilt (the first step, and after prepare() changes phase).
 template <class Law>
 void Replica::Impl::evaluate_from_scratch(const Law& law_now) {
+  if (lees_edwards) sys.box.shear_images(0.0, shear_rate);  // the images move with the drive's rate now
   walls.place(sys.p, sys.box, shear_rate * walls.gap());
   sys.rebuild(strain, walls.y_bottom, Law::needs_history);
   compute_forces(law_now, NoContactObserver{});
@@ -308,13 +322,15 @@ void Replica::Impl::advance_clock() {
     strain += shear_rate * dt;
     accumulated = strain;
     time += dt;
+    if (lees_edwards) sys.box.shear_images(shear_rate * dt, shear_rate);
   } else {
     time += dt;
     const double next = drive.strain(time);
     walls.x_shift += (next - strain) * gap;
+    shear_rate = drive.shear_rate(time);
+    if (lees_edwards) sys.box.shear_images(next - strain, shear_rate);
     strain = next;
     accumulated = drive.accumulated_strain(time);
-    shear_rate = drive.shear_rate(time);
   }
 }
 
@@ -432,15 +448,16 @@ void Replica::prepare() {
     m.swell_to(m.time);
     m.run_steps(1, false);
   }
-  m.hold_top = false;
+  m.hold_top = m.lees_edwards;  // Lees–Edwards: the volume stays fixed
   // Until at rest, or fail once the clock passes `deadline`.
   auto settle = [&](double deadline) {
     for (;;) {
       m.run_steps(chunk, false);
       const Sample s = measure_sample(m.snapshot(), 0.0);
       const bool still = s.kinetic_energy < prep.rest_kinetic &&
-                         std::abs(m.walls.net_force_y(lx)) < prep.rest_force * m.walls.pressure * lx &&
-                         std::abs(m.walls.vy_top) < std::sqrt(prep.rest_kinetic);
+                         (m.lees_edwards ||
+                          (std::abs(m.walls.net_force_y(lx)) < prep.rest_force * m.walls.pressure * lx &&
+                           std::abs(m.walls.vy_top) < std::sqrt(prep.rest_kinetic)));
       if (still) break;
       if (m.time > deadline)
         throw ReplicaFailure("preparation did not come to rest within t = " + std::to_string(prep.max_time),
@@ -553,6 +570,8 @@ ParticleState Replica::state() const {
   s.box_x = m.sys.box.lx;
   s.y_bottom = m.walls.y_bottom;
   s.y_top = m.walls.y_top;
+  s.lees_edwards = m.lees_edwards;
+  s.lees_edwards_offset = m.lees_edwards ? m.sys.box.offset : 0.0;
   s.time = m.time;
   s.strain = m.accumulated;
   s.step = m.step_count;

@@ -20,6 +20,10 @@ enum class DragScaling { source, diameter };
 enum class DriveKind { steady, oscillatory };
 enum class RateControl { inertial_number, viscous_number };
 enum class PreparationKind { random, presheared };
+// walls: rough walls top and bottom, pressure imposed on the top one.
+// lees_edwards: periodic in y with sheared images, no walls, the packing
+// fraction fixed (bulk rheology; pressure is then measured, not imposed).
+enum class Boundary { walls, lees_edwards };
 
 struct SizeSpec {
   // Ellipses: semi-axes a = (d/2) sqrt(alpha), b = (d/2) / sqrt(alpha), d the
@@ -47,8 +51,14 @@ struct ContactSpec {
 };
 
 struct CellSpec {
+  Boundary boundary = Boundary::walls;
   int n_particles = 1000;        // flowing particles
   double width = 40.0;           // L_x in <d>; periodic in x
+  // Lees–Edwards: the area fraction, fixed; the height is L_y = particle area
+  // / (phi L_x). The stress unit P is then a reference (k_n / P sets the
+  // stiffness, I = gamma_dot <d> / sqrt(P / rho) the shear rate) and the
+  // pressure is measured.
+  double packing_fraction = 0.83;
   // Particles start on a jittered lattice filling the gap that this packing
   // fraction gives, with radii shrunk so none overlap; they swell to full size
   // under P. Close to the packing's final value, compaction is short.

@@ -122,8 +122,8 @@ int run_command(const RunOptions& options) {
     const std::pair<double, double> none{NAN, NAN};
     const auto mu = result.summary.count("mu") ? result.summary.at("mu") : none;
     const auto phi = result.summary.count("phi") ? result.summary.at("phi") : none;
-    spdlog::info("done in {:.1f} s ({:.3g} particle-steps/s): mu = {:.4f} +- {:.4f}, phi = {:.4f} +- {:.4f}",
-                 prov.wall_time_s, prov.particle_steps / prov.wall_time_s, mu.first, mu.second,
+    spdlog::info("done in {:.1f} s (shear {:.3g} particle-steps/s): mu = {:.4f} +- {:.4f}, phi = {:.4f} +- {:.4f}",
+                 prov.wall_time_s, prov.shear_particle_steps / prov.shear_wall_time_s, mu.first, mu.second,
                  phi.first, phi.second);
   }
   spdlog::info("wrote {}", options.output_path);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <ctime>
 
@@ -138,6 +139,8 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
   };
 
   Replica replica(scene, seed);
+  std::optional<std::chrono::steady_clock::time_point> shear_start;  // set once prepared
+  std::int64_t shear_from = 0;
   auto finish = [&](std::string status) {
     prov.status = std::move(status);
     result.profiles = replica.profiles();
@@ -147,11 +150,17 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     prov.finished_utc = utc_now();
     prov.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     prov.particle_steps = replica.counters().particle_steps;
+    if (shear_start) {
+      prov.shear_wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - *shear_start).count();
+      prov.shear_particle_steps = replica.counters().particle_steps - shear_from;
+    }
   };
   try {
     log(scene.name + ": " + std::to_string(scene.cell.n_particles) + " particles, dt = " +
         std::to_string(replica.time_step()) + ", seed " + std::to_string(seed));
     replica.prepare();
+    shear_start = std::chrono::steady_clock::now();
+    shear_from = replica.counters().particle_steps;
     log("prepared after " + std::to_string(replica.counters().steps) + " steps; shearing (" + drive_description(scene) +
         ") to strain " + std::to_string(scene.sampling.total_strain));
     replica.shear_to(scene.sampling.total_strain, [&](const Sample& s) {

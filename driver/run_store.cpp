@@ -77,6 +77,12 @@ void check_profiles(const std::string& path, const Profiles& p) {
                           " bins but profiles.y has " + std::to_string(n));
 }
 
+void check_orientation(const std::string& path, const Profiles& p) {
+  if (!p.orientation_pdf.empty() && p.orientation_pdf.size() != static_cast<std::size_t>(kOrientationBins))
+    bad_input(path, "profiles.orientation_pdf has " + std::to_string(p.orientation_pdf.size()) + " bins, not " +
+                        std::to_string(kOrientationBins));
+}
+
 void check_summary(const std::string& path, const std::map<std::string, std::pair<double, double>>& summary) {
   for (const auto& [name, value] : summary) {
     if (name.empty()) bad_input(path, "summary has an entry with an empty name");
@@ -119,7 +125,39 @@ void write_provenance(hid_t root, const Provenance& p) {
   h5::set_attribute<std::int32_t>(g, "threads", p.threads);
   h5::set_attribute<double>(g, "wall_time_s", p.wall_time_s);
   h5::set_attribute<std::int64_t>(g, "particle_steps", p.particle_steps);
+  h5::set_attribute<double>(g, "shear_wall_time_s", p.shear_wall_time_s);
+  h5::set_attribute<std::int64_t>(g, "shear_particle_steps", p.shear_particle_steps);
   h5::write_string_dataset(g, "scene_toml", p.scene_toml);
+}
+
+// ---- orientation distributions (ellipse runs only)
+
+constexpr const char* kPdfName = "orientation_pdf";
+constexpr const char* kPdfUnit = "1/deg";
+
+bool has_orientation(const std::vector<Sample>& samples) {
+  return std::any_of(samples.begin(), samples.end(), [](const Sample& s) { return s.has_orientation_pdf(); });
+}
+
+// The bins travel with every orientation_pdf dataset, so each reads alone.
+void describe_orientation_bins(hid_t d) {
+  h5::set_attribute(d, "unit", kPdfUnit);
+  const std::vector<double> edges = orientation_bin_edges();
+  h5::set_attribute_array<double>(d, "bin_edges", view(edges));
+  h5::set_attribute(d, "bin_edges_unit", "deg");
+  h5::set_attribute(d, "axis", "folded angle of the major axis to y-hat, bins (edge_k, edge_k+1] over (-90, 90]");
+}
+
+// (samples x bins): row i is sample i's probability density, in the order of
+// the other time series.
+void write_orientation_series(hid_t timeseries, const std::vector<Sample>& samples) {
+  if (!has_orientation(samples)) return;
+  std::vector<double> rows;
+  rows.reserve(samples.size() * kOrientationBins);
+  for (const Sample& s : samples) rows.insert(rows.end(), s.orientation_pdf.begin(), s.orientation_pdf.end());
+  h5::Dataset d = h5::write_dataset<double>(timeseries, kPdfName, view(rows),
+                                            {samples.size(), static_cast<hsize_t>(kOrientationBins)});
+  describe_orientation_bins(d);
 }
 
 void write_timeseries(hid_t root, const std::vector<Sample>& samples) {
@@ -138,6 +176,7 @@ void write_timeseries(hid_t root, const std::vector<Sample>& samples) {
   std::vector<std::int64_t> steps(samples.size());
   std::transform(samples.begin(), samples.end(), steps.begin(), [](const Sample& s) { return s.step; });
   h5::write_dataset<std::int64_t>(g, "step", view(steps));
+  write_orientation_series(g, samples);
 }
 
 // Only for an oscillatory drive: one row per analysed period.
@@ -166,6 +205,10 @@ void write_profiles(hid_t root, const Profiles& p) {
   for (const auto& f : Profiles::fields()) {
     h5::Dataset d = h5::write_dataset<double>(g, f.name, view(p.*f.field));
     h5::set_attribute(d, "unit", f.unit);
+  }
+  if (!p.orientation_pdf.empty()) {
+    h5::Dataset d = h5::write_dataset<double>(g, kPdfName, view(p.orientation_pdf));
+    describe_orientation_bins(d);
   }
 }
 
@@ -214,8 +257,10 @@ void write_final_state(hid_t root, const std::string& path, const ParticleState&
   {
     h5::Group box = h5::create_group(all, "box");
     h5::set_attribute<std::int32_t>(box, "dimension", 2);
-    h5::set_attribute(box, "boundary", std::vector<std::string>{"periodic", "none"});
-    // Walls bound y; H5MD has no box offset, so the wall lines are attributes.
+    h5::set_attribute(box, "boundary", std::vector<std::string>{"periodic", s.lees_edwards ? "periodic" : "none"});
+    // Walls bound y (or a Lees–Edwards box spans it); H5MD has no box offset,
+    // so the wall lines (box edges) and the image shift are attributes.
+    if (s.lees_edwards) h5::set_attribute<double>(box, "lees_edwards_offset", s.lees_edwards_offset);
     h5::set_attribute<double>(box, "y_bottom", s.y_bottom);
     h5::set_attribute<double>(box, "y_top", s.y_top);
     const double edges[2] = {s.box_x, s.y_top - s.y_bottom};
@@ -245,12 +290,15 @@ void write_final_state(hid_t root, const std::string& path, const ParticleState&
 // without a second copy of the data.
 void write_observables(hid_t root) {
   h5::Group obs = h5::create_group(root, "observables");
-  for (const Column& c : sample_columns()) {
-    if (std::string_view(c.name) == "time") continue;
-    h5::Group g = h5::create_group(obs, c.name);
+  std::vector<std::string> names;
+  for (const Column& c : sample_columns())
+    if (std::string_view(c.name) != "time") names.emplace_back(c.name);
+  if (h5::exists(root, std::string("timeseries/") + kPdfName)) names.emplace_back(kPdfName);
+  for (const std::string& name : names) {
+    h5::Group g = h5::create_group(obs, name);
     h5::hard_link(root, "timeseries/step", g, "step");
     h5::hard_link(root, "timeseries/time", g, "time");
-    h5::hard_link(root, std::string("timeseries/") + c.name, g, "value");
+    h5::hard_link(root, "timeseries/" + name, g, "value");
   }
 }
 
@@ -275,6 +323,7 @@ void write_contents(hid_t file, const std::string& path, const RunResult& r) {
   write_timeseries(file, r.samples);
   write_periods(file, r.periods);
   check_profiles(path, r.profiles);
+  check_orientation(path, r.profiles);
   write_profiles(file, r.profiles);
   check_summary(path, r.summary);
   write_summary(file, r.summary);
@@ -376,6 +425,10 @@ Provenance read_provenance(hid_t file) {
   p.threads = h5::read_attribute<std::int32_t>(g, "threads");
   p.wall_time_s = h5::read_attribute<double>(g, "wall_time_s");
   p.particle_steps = h5::read_attribute<std::int64_t>(g, "particle_steps");
+  if (h5::has_attribute(g, "shear_wall_time_s")) {  // (files before 0.1.0's throughput report lack them)
+    p.shear_wall_time_s = h5::read_attribute<double>(g, "shear_wall_time_s");
+    p.shear_particle_steps = h5::read_attribute<std::int64_t>(g, "shear_particle_steps");
+  }
   p.scene_toml = h5::read_string_dataset(g, "scene_toml");
   return p;
 }
@@ -390,6 +443,12 @@ std::vector<Sample> read_timeseries(hid_t file) {
   for (const Column& c : sample_columns()) {
     std::vector<double> v = read_shaped<double>(g, c.name, {steps.size()});
     for (std::size_t i = 0; i < v.size(); ++i) samples[i].*c.field = v[i];
+  }
+  if (h5::exists(g, kPdfName)) {
+    const std::size_t bins = kOrientationBins;
+    std::vector<double> v = read_shaped<double>(g, kPdfName, {steps.size(), bins});
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      std::copy_n(v.begin() + static_cast<std::ptrdiff_t>(i * bins), bins, samples[i].orientation_pdf.begin());
   }
   return samples;
 }
@@ -419,6 +478,7 @@ Profiles read_profiles(hid_t file) {
   p.y = h5::read_dataset<double>(g, "y", &dims);
   expect_shape(g, "y", dims, {p.y.size()});
   for (const auto& f : Profiles::fields()) p.*f.field = read_shaped<double>(g, f.name, {p.y.size()});
+  if (h5::exists(g, kPdfName)) p.orientation_pdf = read_shaped<double>(g, kPdfName, {kOrientationBins});
   return p;
 }
 
@@ -443,6 +503,8 @@ ParticleState read_final_state(hid_t file) {
     s.box_x = read_shaped<double>(box, "edges", {2})[0];
     s.y_bottom = h5::read_attribute<double>(box, "y_bottom");
     s.y_top = h5::read_attribute<double>(box, "y_top");
+    s.lees_edwards = h5::has_attribute(box, "lees_edwards_offset");
+    if (s.lees_edwards) s.lees_edwards_offset = h5::read_attribute<double>(box, "lees_edwards_offset");
   }
   std::vector<hsize_t> dims;
   std::vector<double> pos = h5::read_dataset<double>(all, "position/value", &dims);

@@ -28,6 +28,9 @@ struct Provenance {
   int threads = 0;
   double wall_time_s = 0;
   std::int64_t particle_steps = 0;
+  // The shear alone (after preparation): the kernel's throughput on the scene.
+  double shear_wall_time_s = 0;
+  std::int64_t shear_particle_steps = 0;
 };
 
 struct RunResult {

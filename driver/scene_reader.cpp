@@ -242,6 +242,7 @@ constexpr EnumName<GravityKind> gravity_kinds[] = {
 
 constexpr EnumName<ParticleShape> particle_shapes[] = {
     {"disc", ParticleShape::disc}, {"ellipse", ParticleShape::ellipse}};
+constexpr EnumName<Boundary> boundaries[] = {{"walls", Boundary::walls}, {"lees_edwards", Boundary::lees_edwards}};
 constexpr EnumName<PreparationKind> preparation_kinds[] = {
     {"random", PreparationKind::random}, {"presheared", PreparationKind::presheared}};
 constexpr EnumName<DynamicsKind> dynamics_kinds[] = {
@@ -298,9 +299,14 @@ void visit_scene(S& s, V& v) {
   v.field("clamp_normal", s.contact.clamp_normal, "clamp the normal force to f_n >= 0 (no dashpot attraction)");
   v.end_table();
 
-  v.table("cell", "The shear cell: periodic in x, rough walls in y");
+  v.table("cell", "The shear cell: periodic in x; in y rough walls, or Lees-Edwards periodic images");
+  v.choice("boundary", s.cell.boundary, boundaries,
+           "walls (rough walls, pressure imposed on the top one) or lees_edwards (periodic in y with sheared images, "
+           "no walls, packing fraction fixed, pressure measured)");
   v.field("n_particles", s.cell.n_particles, closed(2, 1e7), "number of flowing particles");
   v.field("width", s.cell.width, above(0), "cell length L_x in <d>");
+  v.field("packing_fraction", s.cell.packing_fraction, open_closed(0, 0.9),
+          "lees_edwards: the fixed area fraction; the height is L_y = particle area / (packing_fraction L_x)");
   v.field("insertion_packing", s.cell.insertion_packing, open_closed(0, 0.9),
           "packing fraction of the gap the shrunken particles are spread over before they swell to full size");
   v.end_table();
@@ -607,6 +613,16 @@ class SceneReader {
     if (ok({"fluid.lubrication", "fluid.kind"}) && s.fluid.lubrication && !wet && !overdamped)
       error_on("fluid.lubrication", "lubrication is a fluid force: set fluid.kind = \"stokes\" or lubrication = false");
 
+    // Lees–Edwards: a bulk box, no walls to hold gravity up; lubrication's
+    // resistance matrix has no image velocities.
+    const bool lees_edwards = s.cell.boundary == Boundary::lees_edwards;
+    if (lees_edwards && ok({"cell.boundary", "gravity.kind"}) && s.gravity.kind != GravityKind::none)
+      error_on("gravity.kind", "gravity needs walls to rest on: with cell.boundary = \"lees_edwards\" set "
+                               "gravity.kind = \"none\", or use boundary = \"walls\"");
+    if (lees_edwards && ok({"cell.boundary", "fluid.lubrication"}) && s.fluid.lubrication)
+      error_on("fluid.lubrication", "lubrication is not implemented across Lees-Edwards boundaries: set "
+                                    "lubrication = false, or use cell.boundary = \"walls\"");
+
     // Oscillatory sampling: PHYSICS.md section 5 measures only after >= 10
     // periods or a strain of >= 10, whichever comes first, and the analysis
     // needs whole periods.
@@ -668,22 +684,37 @@ class SceneReader {
                                : 0.0;
       // The bound is a rule of thumb, so round-off in d_big must not reject a
       // width equal to it as written (3 (37/30 + 0.3) = 4.6 for the defaults).
-      const double need = 3 * (d.d_bound + reach + s.integration.skin) * (1 - 1e-12);
+      const double columns = lees_edwards ? 4 : 3;  // the sheared stencil across a Lees–Edwards boundary is 4 wide
+      const double range = d.d_bound + reach + s.integration.skin;
+      const double need = columns * range * (1 - 1e-12);
       if (s.cell.width < need) {
         const std::string big = s.sizes.shape == ParticleShape::ellipse ? "2 a_big" : "d_big";
-        const std::string terms = reach > 0 ? "3 (d_big + lubrication reach + skin) = 3 (" + sig(d.d_bound, 4) + " + " +
+        const std::string c = lees_edwards ? "4" : "3";
+        const std::string terms = reach > 0 ? c + " (d_big + lubrication reach + skin) = " + c + " (" + sig(d.d_bound, 4) + " + " +
                                                   sig(reach, 4) + " + " + pretty(s.integration.skin) + ")"
-                                            : "3 (" + big + " + skin) = 3 (" + sig(d.d_bound, 4) + " + " +
+                                            : c + " (" + big + " + skin) = " + c + " (" + sig(d.d_bound, 4) + " + " +
                                                   pretty(s.integration.skin) + ")";
         error_on("cell.width", "'width' = " + pretty(s.cell.width) +
                                    " is too narrow for the neighbour stencil: it must be at least " + terms + " = " +
                                    ceil_digits(need, 4) + "; use a wider cell or a smaller skin");
       }
+      // And three rows across a Lees–Edwards box's height L_y = A / (phi L_x).
+      if (lees_edwards && ok({"cell.n_particles", "cell.packing_fraction"})) {
+        const double area = s.cell.n_particles * std::numbers::pi / 4 * mean_square_diameter(sz);
+        const double height = area / (s.cell.packing_fraction * s.cell.width);
+        if (height < 3 * range * (1 - 1e-12))
+          error_on("cell.width", "'width' = " + pretty(s.cell.width) + " makes the Lees-Edwards box only L_y = " +
+                                     sig(height, 4) + " high (" + std::to_string(s.cell.n_particles) +
+                                     " particles at packing " + pretty(s.cell.packing_fraction) +
+                                     "), fewer than 3 neighbour cells of " + sig(range, 4) + "; use width <= " +
+                                     floor_digits(area / (s.cell.packing_fraction * 3 * range), 4) +
+                                     " or more particles");
+      }
     }
 
     // The gap H is estimated at a packing fraction of 0.8 (dense flow); the
     // bulk between the wall margins must keep a few diameters to average over.
-    if (ok({"sizes", "cell.n_particles", "cell.width", "sampling.wall_margin"})) {
+    if (!lees_edwards && ok({"sizes", "cell.n_particles", "cell.width", "sampling.wall_margin"})) {
       const double mean_area = std::numbers::pi / 4 * mean_square_diameter(sz);
       const double area = s.cell.n_particles * mean_area;
       const double h = area / (0.8 * s.cell.width);

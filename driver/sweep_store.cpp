@@ -80,13 +80,20 @@ std::string unquoted(const std::string& s) {
   return s.size() >= 2 && s.front() == '"' && s.back() == '"' ? s.substr(1, s.size() - 2) : s;
 }
 
-// The series that get relaxation fits.
-constexpr const char* kFitted[] = {"phi", "z"};
+// The series that get relaxation fits. s2 and mean_angle exist for ellipse
+// scenes only (their columns are NaN for discs and never reach the series
+// ensemble, so a disc point simply has no fit for them).
+constexpr const char* kFitted[] = {"phi", "z", "s2", "mean_angle"};
 
 struct PointReduction {
   ScalarEnsemble scalars;
   ProfileEnsemble profiles;
   SeriesEnsemble series;
+  // Ellipses: per replica the steady-state orientation pdf and those of the
+  // first and last samples ("steady", "first", "last"), and the strains of
+  // those samples ("first", "last"); empty records for discs.
+  ProfileEnsemble orientation;
+  ScalarEnsemble orientation_strain;
   // Each completed replica's fitted series on the grid, in replica order, for
   // the bootstrap.
   std::map<std::string, std::vector<std::vector<double>>> on_grid;
@@ -100,8 +107,34 @@ std::vector<double> strain_grid(const Scene& scene) {
   return g;
 }
 
+// The ensemble's orientation distributions (ellipse points only).
+void write_orientation(hid_t ensemble, const PointReduction& red) {
+  const ProfileEnsemble& o = red.orientation;
+  if (!o.contains("steady") && !o.contains("first")) return;
+  h5::Group g = h5::create_group(ensemble, "orientation");
+  h5::set_attribute(g, "note",
+                    "probability density (1/deg) of the flowing particles' folded major-axis angles to y-hat; "
+                    "steady: each replica's steady-state mean (/profiles/orientation_pdf), first/last: its first "
+                    "and last sample; mean over the completed replicas, stderr = sd / sqrt(n) (NaN with fewer "
+                    "than two)");
+  const std::vector<double> edges = orientation_bin_edges();
+  h5::Dataset e = h5::write_dataset<double>(g, "bin_edges", view(edges));
+  h5::set_attribute(e, "unit", "deg");
+  for (const char* name : {"steady", "first", "last"}) {
+    if (!o.contains(name)) continue;
+    const std::string n = name;
+    h5::Dataset m = h5::write_dataset<double>(g, n, view(o.mean(n)));
+    h5::set_attribute(m, "unit", "1/deg");
+    h5::Dataset se = h5::write_dataset<double>(g, n + "_stderr", view(o.standard_error(n)));
+    h5::set_attribute(se, "unit", "1/deg");
+    h5::set_attribute<std::int64_t>(m, "replicas", o.count(n));
+    if (red.orientation_strain.contains(n)) h5::set_attribute(m, "strain", red.orientation_strain.mean(n));
+  }
+}
+
 void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed) {
-  // Relaxation of phi and Z from the start of shear: X_inf, X0, Gamma_X.
+  // Relaxation from the start of shear of every kFitted series the point
+  // has: X_inf, X0, Gamma_X.
   const SeriesEnsemble& series = red.series;
   h5::Group fits = h5::create_group(ensemble, "fits");
   h5::set_attribute(fits, "model", "X(strain) = X_inf + (X0 - X_inf) exp(-strain / Gamma_X)");
@@ -226,6 +259,8 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
           red.scalars.skip(t.replica);
           red.profiles.skip(t.replica);
           red.series.skip(t.replica);
+          red.orientation.skip(t.replica);
+          red.orientation_strain.skip(t.replica);
           continue;
         }
         ++ok;
@@ -239,17 +274,33 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
         for (const auto& c : sample_columns()) {
           if (std::string(c.name) == "strain") continue;
           Series s;
+          bool any_finite = false;
           for (const auto& smp : r.samples) {
             if (!s.x.empty() && smp.strain <= s.x.back()) continue;
             s.x.push_back(smp.strain);
             s.y.push_back(smp.*c.field);
+            any_finite = any_finite || std::isfinite(s.y.back());
           }
-          if (s.x.size() >= 2) se[c.name] = std::move(s);
+          // A column with no value at all (the orientation of discs) is not a series.
+          if (s.x.size() >= 2 && any_finite) se[c.name] = std::move(s);
         }
         for (const char* name : kFitted)
           if (se.count(name))
             red.on_grid[name].push_back(interpolate_onto(red.series.grid(), se[name].x, se[name].y));
         red.series.add(t.replica, se);
+        ProfileRecord orient;
+        ScalarRecord orient_strain;
+        if (r.profiles.orientation_pdf.size() == static_cast<std::size_t>(kOrientationBins))
+          orient["steady"] = r.profiles.orientation_pdf;
+        if (!r.samples.empty() && r.samples.front().has_orientation_pdf()) {
+          const Sample &first = r.samples.front(), &last = r.samples.back();
+          orient["first"].assign(first.orientation_pdf.begin(), first.orientation_pdf.end());
+          orient["last"].assign(last.orientation_pdf.begin(), last.orientation_pdf.end());
+          orient_strain["first"] = first.strain;
+          orient_strain["last"] = last.strain;
+        }
+        red.orientation.add(t.replica, orient);
+        red.orientation_strain.add(t.replica, orient_strain);
       }
       h5::set_attribute<std::int32_t>(g, "replicas_ok", ok);
       h5::set_attribute<std::int32_t>(g, "replicas_failed", failed);
@@ -299,6 +350,7 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
           h5::write_dataset<double>(s, n + "_stderr", view(red.series.standard_error(n)));
         }
       }
+      if (ok > 0) write_orientation(ens, red);
       if (ok > 0) write_fits(ens, red, sweep.seed + static_cast<std::uint64_t>(pt.index));
     }
 

@@ -44,6 +44,9 @@ class Run:
     profiles: dict = field(default_factory=dict)    # field -> 1D array, plus n_samples, bin_width, mean_gap
     summary: dict = field(default_factory=dict)     # name -> (mean, standard error)
     state: dict = field(default_factory=dict)       # final particles (arrays) and box
+    # Ellipse runs ({} for discs): "edges" (37,) deg, "pdf" (samples, 36) and
+    # "steady" (36,) in 1/deg: the distribution of the folded major-axis angles to y-hat.
+    orientation: dict = field(default_factory=dict)
 
 
 def _text(value):
@@ -96,8 +99,14 @@ def _read(f, path):
         if "unit" in ts[name].attrs:
             run.units[name] = _text(ts[name].attrs["unit"])
 
+    if "orientation_pdf" in ts:
+        pdf = ts["orientation_pdf"]
+        run.orientation = {"edges": pdf.attrs["bin_edges"][()], "pdf": pdf[()]}
+        if "orientation_pdf" in f["profiles"]:
+            run.orientation["steady"] = f["profiles/orientation_pdf"][()]
+
     pr = f["profiles"]
-    run.profiles = {name: pr[name][()] for name in pr}
+    run.profiles = {name: pr[name][()] for name in pr if name != "orientation_pdf"}
     run.profiles.update({k: v.item() for k, v in pr.attrs.items()})
 
     sm = f["summary"]
@@ -180,6 +189,25 @@ def plot_packing(ax, run):
                     textcoords="offset points", fontsize="small", color="0.35")
     ax.set_xlabel(r"shear strain $\gamma$")
     ax.set_ylabel(r"packing fraction $\phi$")
+
+
+def plot_orientation(ax, run):
+    """(d, ellipses) P(theta) of the major axes' folded angle to y-hat: the
+    first and the last sample, and the steady-state mean."""
+    o = run.orientation
+    edges = o["edges"]
+    strain = run.timeseries["strain"]
+    if len(o["pdf"]):
+        ax.stairs(o["pdf"][0], edges, color="0.55", lw=1.0, label=f"first sample (strain {strain[0]:.3g})")
+        ax.stairs(o["pdf"][-1], edges, color="C1", lw=1.0, label=f"last sample (strain {strain[-1]:.3g})")
+    if "steady" in o:
+        ax.stairs(o["steady"], edges, color="C0", lw=1.8, label="steady mean")
+    ax.axhline(1 / 180, color="0.3", ls=":", lw=0.9, label="isotropic")
+    ax.set_xlim(-90, 90)
+    ax.set_xticks(np.arange(-90, 91, 45))
+    ax.set_xlabel(r"angle of the major axis to $\hat{y}$, $\theta_e\cdot\hat{y}$ [deg]")
+    ax.set_ylabel(r"$P(\theta)$ [1/deg]")
+    ax.legend(loc="upper center", fontsize="small", frameon=True, framealpha=0.85, edgecolor="none")
 
 
 def mean_flow(run):
@@ -269,19 +297,25 @@ def make_figure(run, color="species"):
     st = run.state
     gap = max(st["y_top"] - st["y_bottom"], 1e-9)
     aspect = float(np.clip(st["box_x"] / gap, 0.35, 2.5))
-    fig = Figure(figsize=(6.0 + 5.0 * aspect, 6.4), layout="constrained")
-    grid = fig.add_gridspec(2, 2, width_ratios=[1.25, aspect])
+    rows = 3 if run.orientation else 2
+    fig = Figure(figsize=(6.0 + 5.0 * aspect, 3.2 * rows), layout="constrained")
+    grid = fig.add_gridspec(rows, 2, width_ratios=[1.25, aspect])
     ax_mu = fig.add_subplot(grid[0, 0])
     ax_phi = fig.add_subplot(grid[1, 0], sharex=ax_mu)
     ax_state = fig.add_subplot(grid[:, 1])
     plot_friction(ax_mu, run)
     plot_packing(ax_phi, run)
     ax_mu.tick_params(labelbottom=False)
+    panels = [(ax_mu, "a"), (ax_phi, "b"), (ax_state, "c")]
+    if run.orientation:
+        ax_orient = fig.add_subplot(grid[2, 0])
+        plot_orientation(ax_orient, run)
+        panels.append((ax_orient, "d"))
     coll = plot_particles(ax_state, run, color)
     if color == "speed":
         fig.colorbar(coll, ax=ax_state, shrink=0.6,
                      label=r"$|\mathbf{v} - \langle v_x\rangle(y)\,\hat{\mathbf{x}}|$  [$\sqrt{P/\rho}$]")
-    for ax, letter in ((ax_mu, "a"), (ax_phi, "b"), (ax_state, "c")):
+    for ax, letter in panels:
         ax.text(-0.02, 1.02, f"({letter})", transform=ax.transAxes, ha="right", va="bottom", weight="bold")
     p = run.provenance
     name = run.scene.get("name") or p.get("scene_file", "")

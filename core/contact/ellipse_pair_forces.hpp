@@ -78,7 +78,8 @@ void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& l
     double fxi = 0, fyi = 0, tqi = 0;
     for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
       const std::uint32_t j = nb[k];
-      const double dx = box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
+      double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+      const int image = box.minimum_image(dx, dy);
       const double rsum = p.radius[i] + p.radius[j];
       auto no_contact = [&] {
         if constexpr (Law::needs_history) {
@@ -151,7 +152,7 @@ void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& l
       // under a rotation of the pair about any point, which ties ds/dtheta_j
       // to ds/dtheta_i and the force.
       // v + omega z x r, z x (x, y) = (-y, x)
-      const double ux = p.vx[i] - p.omega[i] * riy - (p.vx[j] - p.omega[j] * rjy);
+      const double ux = p.vx[i] - p.omega[i] * riy - (p.vx[j] + image * box.image_velocity - p.omega[j] * rjy);
       const double uy = p.vy[i] + p.omega[i] * rix - (p.vy[j] + p.omega[j] * rjx);
       double Fx, Fy;
       contact_force(law, c, ux, uy, p.inv_mass[i] + p.inv_mass[j], history, k, Fx, Fy);

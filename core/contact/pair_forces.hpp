@@ -66,7 +66,8 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
     double fxi = 0, fyi = 0, tqi = 0;
     for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
       const std::uint32_t j = nb[k];
-      const double dx = box.nearest(xi - x[j]), dy = yi - y[j];
+      double dx = xi - x[j], dy = yi - y[j];
+      const int image = box.minimum_image(dx, dy);
       const double rsum = ri + rad[j];
       const double r2 = dx * dx + dy * dy;
       if (r2 >= rsum * rsum) {
@@ -84,7 +85,7 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
       const double ai = ri - 0.5 * c.overlap, aj = rad[j] - 0.5 * c.overlap;
       // u = v_i - v_j + omega_i z x (c - x_i) - omega_j z x (c - x_j), z x n = t = (-ny, nx)
       const double spin = ai * om[i] + aj * om[j];
-      const double ux = vx[i] - vx[j] + spin * c.ny;
+      const double ux = vx[i] - vx[j] - image * box.image_velocity + spin * c.ny;
       const double uy = vy[i] - vy[j] - spin * c.nx;
       double Fx, Fy;
       contact_force(law, c, ux, uy, im[i] + im[j], history, k, Fx, Fy);

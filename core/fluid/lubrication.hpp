@@ -131,7 +131,8 @@ void for_each_lubricated_pair(const ParticleStore& p, const Box& box, const Pair
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
       const std::uint32_t j = list.neighbor[k];
-      const double dx = box.nearest(x[i] - x[j]), dy = y[i] - y[j];
+      double dx = x[i] - x[j], dy = y[i] - y[j];
+      box.minimum_image(dx, dy);  // (lubrication is refused with Lees–Edwards: no image velocities here)
       const double ri = rad[i], rj = rad[j], rsum = ri + rj;
       const double d_ij = lubrication_diameter(2.0 * ri, 2.0 * rj);
       const double reach = rsum + lubrication_range(params, d_ij);

@@ -29,8 +29,9 @@ inline void kick(ParticleStore& p, double h) {
 inline void drift(ParticleStore& p, const Box& box, double dt) {
   const std::size_t n = p.n_flowing;
   for (std::size_t i = 0; i < n; ++i) {
-    p.x[i] = box.wrap(p.x[i] + dt * p.vx[i]);
+    p.x[i] += dt * p.vx[i];
     p.y[i] += dt * p.vy[i];
+    box.wrap_particle(p.x[i], p.y[i], p.vx[i]);
     p.theta[i] += dt * p.omega[i];
   }
 }

@@ -13,15 +13,28 @@ void CellList::build(const double* x, const double* y, std::size_t n, const Box&
   if (ncx_ < 3)
     throw std::invalid_argument("cell list: box width " + std::to_string(box.lx) +
                                 " holds fewer than 3 cells of " + std::to_string(min_cell));
-  double ymin = y[0], ymax = y[0];
-  for (std::size_t i = 1; i < n; ++i) {
-    ymin = std::min(ymin, y[i]);
-    ymax = std::max(ymax, y[i]);
-  }
-  y0_ = ymin;
-  ncy_ = std::max(1, static_cast<int>(std::floor((ymax - ymin) / min_cell)));
   inv_wx_ = ncx_ / box.lx;
-  inv_wy_ = ncy_ / std::max(ymax - ymin, min_cell);
+  if (box.periodic_y()) {
+    // Lees–Edwards: rows tile [0, L_y) exactly. Three rows at least, so a
+    // cell's row above is never its row below; four columns, so the shifted
+    // stencil across the boundary (four cells wide) never visits one twice.
+    y0_ = 0.0;
+    ncy_ = static_cast<int>(std::floor(box.ly / min_cell));
+    if (ncy_ < 3 || ncx_ < 4)
+      throw std::invalid_argument("cell list: a Lees-Edwards box of " + std::to_string(box.lx) + " x " +
+                                  std::to_string(box.ly) + " holds fewer than 4 x 3 cells of " +
+                                  std::to_string(min_cell));
+    inv_wy_ = ncy_ / box.ly;
+  } else {
+    double ymin = y[0], ymax = y[0];
+    for (std::size_t i = 1; i < n; ++i) {
+      ymin = std::min(ymin, y[i]);
+      ymax = std::max(ymax, y[i]);
+    }
+    y0_ = ymin;
+    ncy_ = std::max(1, static_cast<int>(std::floor((ymax - ymin) / min_cell)));
+    inv_wy_ = ncy_ / std::max(ymax - ymin, min_cell);
+  }
 
   const int ncells = ncx_ * ncy_;
   cell_of_.resize(n);

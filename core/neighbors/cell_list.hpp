@@ -1,7 +1,8 @@
 #pragma once
 // Uniform cell grid over the cell's particles, built by counting sort: periodic
-// in x, open in y (particles beyond the grid's y-range are clamped into the
-// edge rows, which only costs extra distance checks there).
+// in x; in y open (particles beyond the grid's y-range are clamped into the
+// edge rows, which only costs extra distance checks there), or periodic over
+// [0, L_y) for a Lees–Edwards box.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -20,6 +21,7 @@ class CellList {
   int rows() const { return ncy_; }
   int cell_of(std::size_t i) const { return cell_of_[i]; }
   int cell_index(int cx, int cy) const { return cy * ncx_ + cx; }
+  double cell_width() const { return 1.0 / inv_wx_; }
   // Particles in cell c: sorted()[start(c) .. start(c+1)).
   std::uint32_t start(int c) const { return start_[c]; }
   const std::vector<std::uint32_t>& sorted() const { return sorted_; }

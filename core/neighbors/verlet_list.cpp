@@ -32,20 +32,29 @@ void VerletList::build(const ParticleStore& p, const Box& box, double strain, do
     const int c = cells_.cell_of(i), cx = c % ncx, cy = c / ncx;
     auto scan = [&](int ccx, int ccy, std::uint32_t from) {
       if (ccy < 0 || ccy >= ncy) return;
-      const int cc = cells_.cell_index((ccx + ncx) % ncx, ccy);
+      const int cc = cells_.cell_index(((ccx % ncx) + ncx) % ncx, ccy);
       for (std::uint32_t k = std::max(from, cells_.start(cc)); k < cells_.start(cc + 1); ++k) {
         const std::uint32_t j = sorted[k];
         if (wall_pair(p, i, j)) continue;
-        const double dx = box.nearest(x[i] - x[j]), dy = y[i] - y[j];
+        double dx = x[i] - x[j], dy = y[i] - y[j];
+        box.minimum_image(dx, dy);
         const double cut = r[i] + r[j] + reach_ + skin_;
         if (dx * dx + dy * dy < cut * cut) list_.neighbor.push_back(j);
       }
     };
     scan(cx, cy, rank[i] + 1);
     scan(cx + 1, cy, 0);
-    scan(cx - 1, cy + 1, 0);
-    scan(cx, cy + 1, 0);
-    scan(cx + 1, cy + 1, 0);
+    if (cy + 1 < ncy) {
+      scan(cx - 1, cy + 1, 0);
+      scan(cx, cy + 1, 0);
+      scan(cx + 1, cy + 1, 0);
+    } else if (box.periodic_y()) {
+      // Lees–Edwards: the row above is row 0 of the image box, shifted by the
+      // offset, so the cells within reach of this one are the four of row 0
+      // covering x in [(cx - 1) w, (cx + 2) w) - offset.
+      const int first = static_cast<int>(std::floor(cx - 1 - box.offset / cells_.cell_width()));
+      for (int d = 0; d < 4; ++d) scan(first + d, 0, 0);
+    }
     list_.offset[i + 1] = static_cast<std::uint32_t>(list_.neighbor.size());
   }
 
@@ -70,8 +79,11 @@ bool VerletList::needs_rebuild(const ParticleStore& p, const Box& box, double st
   for (std::size_t i = 0; i < n; ++i) {
     // Subtract the affine shift before taking the nearest image: in a tall
     // cell the shift itself can exceed L_x/2 and would wrap.
-    const double dx = box.nearest(x[i] - x_ref_[i] - dg * (y_ref_[i] - y_bottom_));
-    const double dy = y[i] - y_ref_[i];
+    // A particle that crossed a Lees–Edwards boundary is compared as the
+    // image it continues (the nearest image of its reference).
+    double dx = x[i] - x_ref_[i] - dg * (y_ref_[i] - y_bottom_);
+    double dy = y[i] - y_ref_[i];
+    box.minimum_image(dx, dy);
     worst = std::max(worst, dx * dx + dy * dy);
   }
   return worst > limit2;
@@ -84,7 +96,8 @@ PairList brute_force_pairs(const ParticleStore& p, const Box& box, double skin) 
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
       if (wall_pair(p, i, j)) continue;
-      const double dx = box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
+      double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+      box.minimum_image(dx, dy);
       const double cut = p.radius[i] + p.radius[j] + skin;
       if (dx * dx + dy * dy < cut * cut) out.neighbor.push_back(static_cast<std::uint32_t>(j));
     }

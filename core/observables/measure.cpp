@@ -85,7 +85,12 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
   // each. An ellipse's horizontal chords are those of the disc of radius Y
   // (its vertical semi-extent, sqrt(a^2 sin^2 theta + b^2 cos^2 theta))
   // scaled by ab / Y^2 (an affine image of that disc along x), so its area in
-  // a strip is exact too.
+  // a strip is exact too. In a Lees–Edwards box a particle across the
+  // boundary puts the rest of its area in through its image (row `image`,
+  // moving at image * image_velocity relative to it).
+  const double front = edges.front(), back = edges.back();
+  const int images = s.box.periodic_y() ? 1 : 0;
+  auto image_shift = [&](int image) { return image ? image * s.box.ly : 0.0; };  // (L_y is infinite between walls)
   auto for_each_strip = [&](std::size_t i, auto&& fn) {
     double r = p.radius[i], scale = 1.0;
     if (p.ellipses && i < n) {
@@ -93,21 +98,25 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       r = std::sqrt(a * a * st * st + b * b * ct * ct);
       scale = a * b / (r * r);
     }
-    const double yc = p.y[i], total = std::numbers::pi * r * r;
-    const int first = std::max(0, strip_of(edges, std::max(yc - r, edges.front())));
-    for (std::size_t k = first; k < ns && edges[k] < yc + r; ++k) {
-      const double a = disc_area_in_strip(r, yc, edges[k], edges[k + 1]);
-      if (a > 0.0) fn(k, scale * a, a / total);
+    const double total = std::numbers::pi * r * r;
+    for (int image = -images; image <= images; ++image) {
+      const double yc = p.y[i] + image_shift(image);
+      if (image != 0 && (yc + r <= front || yc - r >= back)) continue;
+      const int first = std::max(0, strip_of(edges, std::max(yc - r, front)));
+      for (std::size_t k = first; k < ns && edges[k] < yc + r; ++k) {
+        const double a = disc_area_in_strip(r, yc, edges[k], edges[k + 1]);
+        if (a > 0.0) fn(k, scale * a, a / total, image);
+      }
     }
   };
 
   for (std::size_t i = 0; i < n; ++i) {
-    for_each_strip(i, [&](std::size_t k, double a, double w) {
+    for_each_strip(i, [&](std::size_t k, double a, double w, int image) {
       out.area[k] += a;
       if (p.species[i]) out.area_big[k] += a;
       const double wm = w * p.mass[i];
       out.mass[k] += wm;
-      out.m_vx[k] += wm * p.vx[i];
+      out.m_vx[k] += wm * (image ? p.vx[i] + image * s.box.image_velocity : p.vx[i]);
       out.m_vy[k] += wm * p.vy[i];
       out.m_omega[k] += wm * p.omega[i];
     });
@@ -127,24 +136,29 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
   for (std::size_t i = 0; i < (s.inertial ? n : 0); ++i) {
     const std::size_t b = flow.bin(p.y[i]);
     const double dvx = p.vx[i] - flow.ux[b], dvy = p.vy[i] - flow.uy[b];
-    for_each_strip(i, [&](std::size_t k, double, double w) {
+    for_each_strip(i, [&](std::size_t k, double, double w, int) {
       const double wm = w * p.mass[i];
       out.kin_xx[k] += wm * dvx * dvx;
       out.kin_xy[k] += wm * dvx * dvy;
       out.kin_yy[k] += wm * dvy * dvy;
     });
   }
+  // The branch segment's part in each strip (and, across a Lees–Edwards
+  // boundary, its image's part).
   auto add_virial = [&](const ContactRecord& c) {
-    const double yi = p.y[c.i], yj = yi - c.ry;
-    const double lo = std::min(yi, yj), hi = std::max(yi, yj);
-    const int first = std::max(0, strip_of(edges, std::max(lo, edges.front())));
-    for (std::size_t k = first; k < ns && edges[k] <= hi; ++k) {
-      const double f = segment_fraction_in_strip(yi, yj, edges[k], edges[k + 1]);
-      if (f == 0.0) continue;
-      out.vir_xx[k] += f * c.rx * c.fx;
-      out.vir_yy[k] += f * c.ry * c.fy;
-      out.vir_xy[k] += f * c.rx * c.fy;
-      out.vir_yx[k] += f * c.ry * c.fx;
+    for (int image = -images; image <= images; ++image) {
+      const double yi = p.y[c.i] + image_shift(image), yj = yi - c.ry;
+      const double lo = std::min(yi, yj), hi = std::max(yi, yj);
+      if (image != 0 && (hi <= front || lo >= back)) continue;
+      const int first = std::max(0, strip_of(edges, std::max(lo, front)));
+      for (std::size_t k = first; k < ns && edges[k] <= hi; ++k) {
+        const double f = segment_fraction_in_strip(yi, yj, edges[k], edges[k + 1]);
+        if (f == 0.0) continue;
+        out.vir_xx[k] += f * c.rx * c.fx;
+        out.vir_yy[k] += f * c.ry * c.fy;
+        out.vir_xy[k] += f * c.rx * c.fy;
+        out.vir_yx[k] += f * c.ry * c.fx;
+      }
     }
   };
   for (const auto& c : s.contacts) add_virial(c);
@@ -161,6 +175,8 @@ Sample measure_sample(const Snapshot& s, double wall_margin, double bin_width) {
   out.wall_pressure = w.fy_top / (s.box.lx * w.pressure);
   out.wall_shear = -w.fx_top / (s.box.lx * w.pressure);
   out.wall_mu = out.wall_shear / out.wall_pressure;
+  if (s.box.periodic_y())  // Lees–Edwards: no walls
+    out.wall_pressure = out.wall_shear = out.wall_mu = std::numeric_limits<double>::quiet_NaN();
 
   const std::vector<double> edges = {w.y_bottom + wall_margin, w.y_top - wall_margin};
   const StripSums b = strip_sums(s, edges, mean_flow(s, bin_width));
@@ -191,6 +207,7 @@ Sample measure_sample(const Snapshot& s, double wall_margin, double bin_width) {
     out.s2 = o.s2;
     out.director_angle = o.director_to_y_deg;
     out.mean_angle = o.mean_angle_to_y_deg;
+    orientation_pdf(std::span<const double>(p.theta.data(), p.n_flowing), out.orientation_pdf);
   } else {
     out.s2 = out.director_angle = out.mean_angle = std::numeric_limits<double>::quiet_NaN();
   }
@@ -210,6 +227,12 @@ void ProfileAccumulator::add(const Snapshot& s) {
   auto dst = all_fields(sum_);
   for (std::size_t f = 0; f < src.size(); ++f)
     for (int k = 0; k < bins_; ++k) dst[f][k] += src[f][k] / now.strip_area[k];
+  if (s.particles.ellipses && s.particles.n_flowing > 0) {
+    OrientationPdf pdf;
+    orientation_pdf(std::span<const double>(s.particles.theta.data(), s.particles.n_flowing), pdf);
+    for (int k = 0; k < kOrientationBins; ++k) pdf_sum_[k] += pdf[k];
+    ++pdf_n_;
+  }
   ++n_;
   gap_sum_ += gap;
   rate_sum_ += std::abs(s.shear_rate);
@@ -221,6 +244,8 @@ Profiles ProfileAccumulator::result() const {
   out.n_samples = n_;
   out.bin_width = n_ ? gap_sum_ / n_ / bins_ : 0.0;
   out.mean_gap = n_ ? gap_sum_ / n_ : 0.0;
+  if (pdf_n_ > 0)
+    for (double v : pdf_sum_) out.orientation_pdf.push_back(v / static_cast<double>(pdf_n_));
   if (n_ == 0) return out;
   const double P = pressure_, rate = rate_sum_ / n_;
   for (int k = 0; k < bins_; ++k) {

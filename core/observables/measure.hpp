@@ -74,6 +74,8 @@ class ProfileAccumulator {
   std::int64_t n_ = 0;
   double gap_sum_ = 0, rate_sum_ = 0, pressure_ = 1;
   StripSums sum_;
+  OrientationPdf pdf_sum_{};  // ellipses: sum of the samples' orientation pdfs
+  std::int64_t pdf_n_ = 0;
 };
 
 }  // namespace rheo2d

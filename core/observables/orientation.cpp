@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -33,16 +35,35 @@ OrientationalOrder orientational_order(std::span<const double> theta) {
   return o;
 }
 
+int orientation_bin(double angle, int bins) {
+  // (-90 + k w, -90 + (k+1) w]: k = ceil((a + 90) / w) - 1.
+  const double w = 180.0 / bins;
+  const int k = static_cast<int>(std::ceil((angle + 90.0) / w)) - 1;
+  return std::clamp(k, 0, bins - 1);
+}
+
 std::vector<double> orientation_histogram(std::span<const double> theta, int bins) {
   if (bins < 1) throw std::invalid_argument("orientation_histogram: bins must be >= 1");
   std::vector<double> h(static_cast<std::size_t>(bins), 0.0);
-  const double w = 180.0 / bins;
-  for (double t : theta) {
-    // (-90 + k w, -90 + (k+1) w]: k = ceil((a + 90) / w) - 1.
-    const int k = static_cast<int>(std::ceil((angle_to_y_deg(t) + 90.0) / w)) - 1;
-    h[static_cast<std::size_t>(std::clamp(k, 0, bins - 1))] += 1.0;
-  }
+  for (double t : theta) h[static_cast<std::size_t>(orientation_bin(angle_to_y_deg(t), bins))] += 1.0;
   return h;
+}
+
+std::vector<double> orientation_bin_edges() {
+  std::vector<double> edges(kOrientationBins + 1);
+  for (int k = 0; k <= kOrientationBins; ++k) edges[static_cast<std::size_t>(k)] = -90.0 + k * kOrientationBinWidthDeg;
+  return edges;
+}
+
+void orientation_pdf(std::span<const double> theta, OrientationPdf& pdf) {
+  if (theta.empty()) {
+    pdf.fill(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  std::array<std::int64_t, kOrientationBins> counts{};
+  for (double t : theta) ++counts[static_cast<std::size_t>(orientation_bin(angle_to_y_deg(t), kOrientationBins))];
+  const double scale = 1.0 / (static_cast<double>(theta.size()) * kOrientationBinWidthDeg);
+  for (std::size_t k = 0; k < pdf.size(); ++k) pdf[k] = static_cast<double>(counts[k]) * scale;
 }
 
 }  // namespace rheo2d

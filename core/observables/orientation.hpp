@@ -8,7 +8,9 @@
 // Angles to the y axis are folded into (-90, 90] degrees: the major axis
 // makes the angle theta - 90 degrees with y-hat, modulo 180 degrees. (For N
 // random axes S2 is ~ sqrt(pi) / (2 sqrt(N)), not 0: the finite-N floor.)
+#include <array>
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -27,8 +29,42 @@ double angle_to_y_deg(double theta);
 // Throws std::invalid_argument on an empty input.
 OrientationalOrder orientational_order(std::span<const double> theta);
 
+// The bin of a folded angle a in (-90, 90] among `bins` equal bins: bin k
+// covers (-90 + k w, -90 + (k+1) w], w = 180 / bins, so +90 (an axis along x)
+// is in the last bin. Values outside (-90, 90] are clamped to the end bins.
+int orientation_bin(double angle_to_y_deg, int bins);
+
 // Counts of the folded angles to y-hat in `bins` equal bins over (-90, 90]
-// (bin k covers (-90 + k w, -90 + (k+1) w], w = 180 / bins).
+// (bins as in orientation_bin).
 std::vector<double> orientation_histogram(std::span<const double> theta, int bins);
+
+// The orientation distribution the run files store (docs/results-layout.md):
+// a fixed number of bins, so that every sample, replica and sweep point has
+// the same bins and histograms average directly. 36 bins of 5 degrees: with
+// the ~1000 flowing ellipses of Paper I an isotropic sample still has ~28
+// particles per bin (~20 % counting noise per sample, averaged down by the
+// steady-state window and the replicas), while an aligned state (S2 ~ 0.5-0.8,
+// a peak some 20-40 degrees wide) spans several bins; and 5 divides 45, so 0
+// (along y-hat) and +-45 degrees (the shear's principal axes) are bin edges
+// and the bins are symmetric about y-hat.
+inline constexpr int kOrientationBins = 36;
+inline constexpr double kOrientationBinWidthDeg = 180.0 / kOrientationBins;
+using OrientationPdf = std::array<double, kOrientationBins>;
+
+// All NaN: no orientation data (discs).
+inline OrientationPdf no_orientation_pdf() {
+  OrientationPdf p;
+  p.fill(std::numeric_limits<double>::quiet_NaN());
+  return p;
+}
+
+// The kOrientationBins + 1 bin edges, -90 ... 90 degrees.
+std::vector<double> orientation_bin_edges();
+
+// The probability density (1/degree) of the folded angles to y-hat in the
+// kOrientationBins bins: count / (N w), so a uniform distribution reads 1/180
+// everywhere and sum(pdf) * w = 1. One pass, no allocation. All NaN for an
+// empty input.
+void orientation_pdf(std::span<const double> theta, OrientationPdf& pdf);
 
 }  // namespace rheo2d

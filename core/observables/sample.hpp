@@ -3,8 +3,11 @@
 // steady-state profiles and the particle state. Plain values; the driver
 // decides how to store them.
 #include <cstdint>
+#include <cmath>
 #include <string>
 #include <vector>
+
+#include "observables/orientation.hpp"
 
 namespace rheo2d {
 
@@ -34,7 +37,14 @@ struct Sample {
   // axes, the director's angle to y-hat and the mean angle of the axes to
   // y-hat, both folded into (-90, 90] degrees (observables/orientation.hpp).
   double s2 = 0, director_angle = 0, mean_angle = 0;
+  // Ellipses: the probability density (1/degree) of the flowing particles'
+  // folded major-axis angles to y-hat in kOrientationBins bins over (-90, 90]
+  // (observables/orientation.hpp). All NaN for discs (and by default): no
+  // orientation data. Not a column: stored as a (samples x bins) dataset.
+  OrientationPdf orientation_pdf = no_orientation_pdf();
   std::int64_t step = 0;
+
+  bool has_orientation_pdf() const { return !std::isnan(orientation_pdf[0]); }
 };
 
 // Names of the Sample columns, in a fixed order, with their units; a single
@@ -55,6 +65,10 @@ struct Profiles {
   std::vector<double> vx, omega_over_rate;
   std::vector<double> sxx, syy, shear, pressure, mu;
   std::vector<double> inertial_number, theta_yy, z;
+  // Ellipses: the steady-state mean of the samples' orientation_pdf over the
+  // same samples (kOrientationBins values, 1/degree); empty for discs. Not one
+  // of fields(): its bins are angles, not heights.
+  std::vector<double> orientation_pdf;
   std::int64_t n_samples = 0;
   double bin_width = 1.0, mean_gap = 0;
   struct Named { const char* name; const char* unit; std::vector<double> Profiles::*field; };
@@ -64,6 +78,10 @@ struct Profiles {
 // The particle state, flowing and wall particles together, in id order.
 struct ParticleState {
   double box_x = 0, y_bottom = 0, y_top = 0, time = 0, strain = 0;
+  // Lees–Edwards box (periodic in y over [y_bottom, y_top)): the x shift of
+  // the image above, in [-L_x/2, L_x/2).
+  bool lees_edwards = false;
+  double lees_edwards_offset = 0;
   std::int64_t step = 0;
   std::vector<std::uint32_t> id;
   std::vector<std::uint8_t> species;  // 0 small / mono, 1 big

@@ -77,5 +77,90 @@ TEST(Orientation, HistogramBinsTheFoldedAngles) {
   EXPECT_THROW(orientational_order(std::vector<double>{}), std::invalid_argument);
 }
 
+// The stored distribution: 36 bins of 5 degrees over (-90, 90], a density in
+// 1/degree. Hand counts for angles away from the bin edges.
+TEST(OrientationPdf, BinsAreFiveDegreesWithEdgesFromMinus90To90) {
+  ASSERT_EQ(kOrientationBins, 36);
+  EXPECT_EQ(kOrientationBinWidthDeg, 5.0);
+  const std::vector<double> e = orientation_bin_edges();
+  ASSERT_EQ(e.size(), 37u);
+  EXPECT_EQ(e.front(), -90.0);
+  EXPECT_EQ(e[18], 0.0);  // y-hat is an edge: the bins are symmetric about it
+  EXPECT_EQ(e.back(), 90.0);
+  // Bin k covers (e[k], e[k+1]]: edges belong to the bin below them.
+  EXPECT_EQ(orientation_bin(0.0, 36), 17);
+  EXPECT_EQ(orientation_bin(1e-9, 36), 18);
+  EXPECT_EQ(orientation_bin(-85.0, 36), 0);
+  EXPECT_EQ(orientation_bin(-84.999, 36), 1);
+  EXPECT_EQ(orientation_bin(90.0, 36), 35);
+  EXPECT_EQ(orientation_bin(-89.999, 36), 0);
+}
+
+TEST(OrientationPdf, SyntheticConfigurationMatchesHandCounts) {
+  const double deg = kPi / 180;
+  // theta (from x) -> angle to y-hat = theta - 90 deg, folded:
+  const std::vector<double> t = {
+      89 * deg,           //  -1.0  -> bin 17 (-5, 0]
+      92.5 * deg,         //   2.5  -> bin 18 (0, 5]
+      92.5 * deg + kPi,   //   2.5  (the same axis) -> bin 18
+      87.5 * deg,         //  -2.5  -> bin 17
+      150 * deg + 0.001,  //  60.06 -> bin 30 (60, 65]
+      30 * deg + 0.001,   // -59.94 -> bin 6 (-60, -55]
+      42 * deg,           // -48    -> bin 8 (-50, -45]
+      -138 * deg,         // -228 = -48 -> bin 8
+  };
+  OrientationPdf pdf;
+  orientation_pdf(t, pdf);
+  const double unit = 1.0 / (t.size() * 5.0);  // one particle's density
+  std::vector<double> expect(36, 0.0);
+  expect[17] = 2 * unit;
+  expect[18] = 2 * unit;
+  expect[30] = unit;
+  expect[6] = unit;
+  expect[8] = 2 * unit;
+  for (int k = 0; k < 36; ++k) EXPECT_DOUBLE_EQ(pdf[k], expect[k]) << "bin " << k;
+  // The same as the counts of orientation_histogram over N w.
+  const std::vector<double> h = orientation_histogram(t, 36);
+  for (int k = 0; k < 36; ++k) EXPECT_DOUBLE_EQ(pdf[k], h[k] * unit) << "bin " << k;
+}
+
+// Axes either side of x fold to just below +90 or just above -90: the cut at
+// +-90 sends them to the two end bins, and an axis exactly along x (+90, not
+// -90) to the last one.
+TEST(OrientationPdf, FoldsAtPlusMinus90) {
+  const std::vector<double> t = {0.0, -0.0, 0.01, kPi + 0.01, 1e-9, -0.01, 2 * kPi - 0.01, -kPi - 0.01};
+  OrientationPdf pdf;
+  orientation_pdf(t, pdf);
+  const double unit = 1.0 / (t.size() * 5.0);
+  // +90: 0 and -0; +89.43: -0.01, 2 pi - 0.01, -pi - 0.01 -> last bin (85, 90].
+  // -89.43: 0.01, pi + 0.01; -89.99999994: 1e-9 -> first bin (-90, -85].
+  EXPECT_DOUBLE_EQ(pdf[35], 5 * unit);
+  EXPECT_DOUBLE_EQ(pdf[0], 3 * unit);
+  for (int k = 1; k < 35; ++k) EXPECT_EQ(pdf[k], 0.0) << "bin " << k;
+}
+
+TEST(OrientationPdf, IsADensityInPerDegreeThatIntegratesToOne) {
+  // One axis at every bin centre: exactly uniform, 1/180 per degree.
+  std::vector<double> centres;
+  for (int k = 0; k < 36; ++k) centres.push_back((-90.0 + 5.0 * (k + 0.5) + 90.0) * kPi / 180);
+  OrientationPdf pdf;
+  orientation_pdf(centres, pdf);
+  for (int k = 0; k < 36; ++k) EXPECT_NEAR(pdf[k], 1.0 / 180, 1e-15) << "bin " << k;
+
+  RandomStream rng(11);
+  std::vector<double> t(977);
+  for (auto& x : t) x = rng.uniform(-10.0, 10.0);
+  orientation_pdf(t, pdf);
+  double integral = 0;
+  for (double v : pdf) {
+    EXPECT_GE(v, 0.0);
+    integral += v * kOrientationBinWidthDeg;
+  }
+  EXPECT_NEAR(integral, 1.0, 1e-13);
+
+  orientation_pdf(std::vector<double>{}, pdf);  // no particles: no distribution
+  for (double v : pdf) EXPECT_TRUE(std::isnan(v));
+}
+
 }  // namespace
 }  // namespace rheo2d

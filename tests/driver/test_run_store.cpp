@@ -4,6 +4,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include <random>
 #include <string>
 
+#include "h5/h5_handle.hpp"
 #include "run_store.hpp"
 
 namespace rheo2d {
@@ -171,7 +173,11 @@ void expect_equal(const RunResult& a, const RunResult& b) {
     EXPECT_EQ(a.samples[i].step, b.samples[i].step);
     for (const Column& c : sample_columns())
       ASSERT_TRUE(same_bits(a.samples[i].*c.field, b.samples[i].*c.field)) << c.name << "[" << i << "]";
+    for (int k = 0; k < kOrientationBins; ++k)
+      ASSERT_TRUE(same_bits(a.samples[i].orientation_pdf[k], b.samples[i].orientation_pdf[k]))
+          << "orientation_pdf[" << i << "][" << k << "]";
   }
+  expect_same_bits(a.profiles.orientation_pdf, b.profiles.orientation_pdf, "profiles.orientation_pdf");
 
   for (const auto& f : Profiles::fields()) expect_same_bits(a.profiles.*f.field, b.profiles.*f.field, f.name);
   EXPECT_EQ(a.profiles.n_samples, b.profiles.n_samples);
@@ -273,6 +279,82 @@ TEST_F(RunStore, RejectsInconsistentProfilesAndSummary) {
   EXPECT_NE(error_of([&] { write_run(file("s.h5"), bad); }).find("empty name"), std::string::npos);
   EXPECT_FALSE(fs::exists(file("p.h5")));
   EXPECT_FALSE(fs::exists(file("s.h5")));
+  EXPECT_FALSE(has_temp_files(dir_));
+}
+
+// make_run() with the orientation data of an ellipse run: every sample's
+// distribution (a peak that narrows with strain) and the steady-state mean.
+RunResult make_ellipse_run() {
+  RunResult r = make_run();
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    Sample& s = r.samples[i];
+    double sum = 0;
+    for (int k = 0; k < kOrientationBins; ++k) {
+      const double a = -90 + 5 * (k + 0.5), width = 20 + 60 * std::exp(-s.strain);
+      s.orientation_pdf[k] = std::exp(-0.5 * (a + 60) * (a + 60) / (width * width)) + 0.01;
+      sum += s.orientation_pdf[k] * 5;
+    }
+    for (double& v : s.orientation_pdf) v /= sum;
+    s.s2 = 0.5;
+    s.mean_angle = -55;
+    s.director_angle = -60;
+  }
+  r.profiles.orientation_pdf.assign(r.samples.back().orientation_pdf.begin(), r.samples.back().orientation_pdf.end());
+  return r;
+}
+
+std::vector<hsize_t> shape_of(hid_t file, const std::string& path) {
+  std::vector<hsize_t> dims;
+  h5::read_dataset<double>(file, path, &dims);
+  return dims;
+}
+
+TEST_F(RunStore, EllipseRunStoresOrientationDistributionsWithTheirBins) {
+  const RunResult in = make_ellipse_run();
+  const std::string path = file("ellipses.h5");
+  write_run(path, in);
+  expect_equal(in, read_run(path));
+  h5::QuietErrors quiet;
+  h5::File f = h5::open_file_read(path);
+  const hsize_t n = in.samples.size(), bins = kOrientationBins;
+  EXPECT_EQ(shape_of(f, "timeseries/orientation_pdf"), (std::vector<hsize_t>{n, bins}));
+  EXPECT_EQ(shape_of(f, "profiles/orientation_pdf"), (std::vector<hsize_t>{bins}));
+  for (const char* d : {"timeseries/orientation_pdf", "profiles/orientation_pdf"}) {
+    h5::Dataset ds = h5::open_dataset(f, d);
+    EXPECT_EQ(h5::read_string_attribute(ds, "unit"), "1/deg") << d;
+    EXPECT_EQ(h5::read_string_attribute(ds, "bin_edges_unit"), "deg") << d;
+    EXPECT_EQ(h5::read_attribute_array<double>(ds, "bin_edges"), orientation_bin_edges()) << d;
+  }
+  // Row i is sample i, in the order of the columns.
+  const std::vector<double> rows = h5::read_dataset<double>(f, "timeseries/orientation_pdf");
+  EXPECT_TRUE(same_bits(rows[7 * bins + 3], in.samples[7].orientation_pdf[3]));
+  // The H5MD view links it like every column; the column list stays 1-D columns.
+  EXPECT_EQ(shape_of(f, "observables/orientation_pdf/value"), (std::vector<hsize_t>{n, bins}));
+  EXPECT_TRUE(h5::exists(f, "observables/orientation_pdf/step"));
+  h5::Group ts = h5::open_group(f, "timeseries");
+  const auto columns = h5::read_string_attribute_array(ts, "columns");
+  EXPECT_EQ(std::count(columns.begin(), columns.end(), "orientation_pdf"), 0);
+  EXPECT_NE(describe_file(path).find("orientation_pdf"), std::string::npos);
+}
+
+TEST_F(RunStore, DiscRunHasNoOrientationDistributions) {
+  const std::string path = file("discs.h5");
+  write_run(path, make_run());
+  const RunResult back = read_run(path);
+  EXPECT_TRUE(back.profiles.orientation_pdf.empty());
+  for (const Sample& s : back.samples) ASSERT_FALSE(s.has_orientation_pdf());
+  h5::QuietErrors quiet;
+  h5::File f = h5::open_file_read(path);
+  EXPECT_FALSE(h5::exists(f, "timeseries/orientation_pdf"));
+  EXPECT_FALSE(h5::exists(f, "profiles/orientation_pdf"));
+  EXPECT_FALSE(h5::exists(f, "observables/orientation_pdf"));
+}
+
+TEST_F(RunStore, RejectsAnOrientationProfileOfTheWrongLength) {
+  RunResult bad = make_ellipse_run();
+  bad.profiles.orientation_pdf.pop_back();
+  EXPECT_NE(error_of([&] { write_run(file("o.h5"), bad); }).find("profiles.orientation_pdf"), std::string::npos);
+  EXPECT_FALSE(fs::exists(file("o.h5")));
   EXPECT_FALSE(has_temp_files(dir_));
 }
 

@@ -356,6 +356,33 @@ TEST(SceneReader, LubricationWidensTheStencil) {
   EXPECT_NO_THROW(read_scene_string(kSuspension + "[cell]\nwidth = 6.2\n"));
 }
 
+TEST(SceneReader, LeesEdwardsBoxRefusesGravityAndLubricationAndNeedsFourByThreeCells) {
+  const std::string le = "[cell]\nboundary = \"lees_edwards\"\nn_particles = 400\nwidth = 18\npacking_fraction = 0.8\n";
+  const Scene s = read_scene_string(le);
+  EXPECT_EQ(s.cell.boundary, Boundary::lees_edwards);
+  EXPECT_EQ(s.cell.packing_fraction, 0.8);
+  auto e = only_error(le + "[gravity]\nkind = \"constant\"\ng_star = 0.1\n");
+  EXPECT_EQ(e.key, "gravity.kind");
+  EXPECT_TRUE(contains(e.message, "gravity needs walls"));
+  e = only_error(replace(kSuspension, "kind = \"stokes\"", "kind = \"stokes\"\nlubrication = true") + le);
+  EXPECT_EQ(e.key, "fluid.lubrication");
+  EXPECT_TRUE(contains(e.message, "Lees-Edwards"));
+  // Four columns across: 4 (1.233 + 0.3) = 6.133; the walled cell needs only 3 (4.6).
+  e = only_error("[cell]\nboundary = \"lees_edwards\"\nn_particles = 50\nwidth = 6.0\n");
+  EXPECT_EQ(e.key, "cell.width");
+  EXPECT_TRUE(contains(e.message, "at least 4 (d_big + skin)"));
+  EXPECT_NO_THROW(read_scene_string("[cell]\nn_particles = 50\nwidth = 6.0\n"));
+  // Three rows up: 400 particles at 0.8 in width 100 make L_y ~ 4 < 3 x 1.533.
+  e = only_error("[cell]\nboundary = \"lees_edwards\"\nn_particles = 400\nwidth = 100\npacking_fraction = 0.8\n");
+  EXPECT_EQ(e.key, "cell.width");
+  EXPECT_TRUE(contains(e.message, "fewer than 3 neighbour cells"));
+  const double offered = std::stod(e.message.substr(e.message.find("use width <= ") + 13));
+  EXPECT_NO_THROW(read_scene_string("[cell]\nboundary = \"lees_edwards\"\nn_particles = 400\nwidth = " +
+                                    std::to_string(offered) + "\npacking_fraction = 0.8\n"));
+  // The wall margin is not used: a box thinner than 2 wall_margin + 4 is fine.
+  EXPECT_NO_THROW(read_scene_string("[cell]\nboundary = \"lees_edwards\"\nn_particles = 100\nwidth = 12\n"));
+}
+
 TEST(SceneReader, AllErrorsAreReportedTogetherInFileOrder) {
   const std::string text =
       "name = \"many\"\n"
@@ -435,7 +462,7 @@ TEST(SceneReader, RoundTripOfANonDefaultScene) {
   s.sizes.big_area_fraction = 0.35;
   s.sizes.polydispersity = 0.3;
   s.contact = {123456.789, 0.1 + 0.2, 1.0, 1.0 / 3.0, false};
-  s.cell = {2345, 51.25, 0.33};
+  s.cell = {Boundary::walls, 2345, 51.25, 0.71, 0.33};  // (lees_edwards refuses the gravity below)
   s.walls.top_mass_factor = 2.5;
   s.walls.drag_factor = 0.75;
   s.dynamics.kind = DynamicsKind::overdamped;

@@ -46,6 +46,27 @@ std::vector<Case> cases() {
        {2.0, 0.8, 0.3},
        [](int k, int n) { return 0.1 * std::pow(200.0, static_cast<double>(k) / (n - 1)); },
        0.02},
+      // The orientational relaxations the sweeps fit (PHYSICS.md, Paper I):
+      // S2 rising from a random preparation's finite-N floor to the sheared
+      // plateau, S2 of a presheared packing relaxing down to it, and the
+      // folded mean angle to y-hat (degrees) going from ~0 (random axes) to
+      // the negative tilt of axes aligned near the flow direction. The same
+      // model as phi and Z, with Gamma_S2 = G_X.
+      {"S2FromRandomPreparation",
+       FitModel::exponential_relaxation,
+       {0.52, 0.07, 2.5},
+       [](int k, int n) { return 15.0 * k / (n - 1); },
+       0.01},
+      {"S2FromPreshearedPreparation",
+       FitModel::exponential_relaxation,
+       {0.45, 0.8, 1.5},
+       [](int k, int n) { return 10.0 * k / (n - 1); },
+       0.01},
+      {"MeanAngleToY",
+       FitModel::exponential_relaxation,
+       {-62.0, 3.0, 1.2},
+       [](int k, int n) { return 8.0 * k / (n - 1); },
+       1.5},
   };
 }
 

@@ -1,0 +1,245 @@
+// Lees–Edwards boundaries: the box periodic in y with images sheared by an
+// offset. Checked against definitions written independently of Box: the
+// nearest image is the closest of all 15 images (3 rows x 5 columns) of a
+// partner; the Verlet list equals the all-pairs list over those images for
+// any offset; while needs_rebuild() is false under a sheared, wrapped motion
+// no touching pair is missing; and a contact across the boundary is the same
+// contact as its copy moved into the interior, velocities included (the image
+// moves at gamma_dot L_y).
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "test_helpers.hpp"
+
+namespace rheo2d::test {
+namespace {
+
+// The image of j nearest to i by brute force: rows k = -1..1 (y + k L_y, x +
+// k offset), columns m = -2..2 (x + m L_x). Returns r_i - r_j' and k.
+struct Image {
+  double dx, dy;
+  int row;
+};
+Image nearest_image_brute(const Box& b, double xi, double yi, double xj, double yj) {
+  Image best{0, 0, 0};
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (int k = -1; k <= 1; ++k)
+    for (int m = -2; m <= 2; ++m) {
+      const double dx = xi - (xj + k * b.offset + m * b.lx), dy = yi - (yj + k * b.ly);
+      if (dx * dx + dy * dy < best_d2) {
+        best_d2 = dx * dx + dy * dy;
+        best = {dx, dy, k};
+      }
+    }
+  return best;
+}
+
+TEST(LeesEdwardsBox, MinimumImageIsTheNearestOfAllImages) {
+  RandomStream rng(3);
+  int checked = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Box b = Box::lees_edwards(rng.uniform(4.0, 20.0), rng.uniform(4.0, 20.0));
+    b.shear_images(rng.uniform(-3.0, 3.0), 0.0);
+    ASSERT_GE(b.offset, -0.5 * b.lx);
+    ASSERT_LT(b.offset, 0.5 * b.lx);
+    const double xi = rng.uniform(0.0, b.lx), yi = rng.uniform(0.0, b.ly);
+    const double xj = rng.uniform(0.0, b.lx), yj = rng.uniform(0.0, b.ly);
+    double dx = xi - xj, dy = yi - yj;
+    const int row = b.minimum_image(dx, dy);
+    const Image ref = nearest_image_brute(b, xi, yi, xj, yj);
+    // The row is chosen by dy alone, which is exact for every pair closer
+    // than half the box (all the kernel ever asks about: the cell list keeps
+    // interaction ranges below L_y / 3 and L_x / 4); beyond, another row's
+    // image may be nearer and is not looked for.
+    if (std::hypot(ref.dx, ref.dy) < 0.5 * std::min(b.lx, b.ly)) {
+      ASSERT_NEAR(dx, ref.dx, 1e-9) << "trial " << trial;
+      ASSERT_NEAR(dy, ref.dy, 1e-9) << "trial " << trial;
+      ASSERT_EQ(row, ref.row) << "trial " << trial;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 5000);
+}
+
+TEST(LeesEdwardsBox, ShearingTheImagesMovesTheOffsetByStrainTimesHeight) {
+  Box b = Box::lees_edwards(10.0, 8.0);
+  b.shear_images(0.3, 0.5);  // offset 2.4, image velocity 0.5 * 8
+  EXPECT_DOUBLE_EQ(b.offset, 2.4);
+  EXPECT_DOUBLE_EQ(b.image_velocity, 4.0);
+  b.shear_images(0.5, 0.5);  // 6.4 -> -3.6 (kept in [-L_x/2, L_x/2))
+  EXPECT_NEAR(b.offset, -3.6, 1e-12);
+}
+
+// A particle riding the affine flow u = gamma_dot y out through the top comes
+// back in at the bottom still on the flow, at the image's x.
+TEST(LeesEdwardsBox, ACrossingParticleStaysOnTheAffineFlow) {
+  const double rate = 0.7;
+  Box b = Box::lees_edwards(10.0, 8.0);
+  b.shear_images(0.2, rate);
+  const double x_unwrapped = 9.5, y_unwrapped = 8.01;
+  double x = x_unwrapped, y = y_unwrapped, vx = rate * y;
+  b.wrap_particle(x, y, vx);
+  EXPECT_NEAR(y, y_unwrapped - b.ly, 1e-15);
+  EXPECT_NEAR(vx, rate * y, 1e-12) << "the wrapped velocity must be the flow at the new height";
+  EXPECT_NEAR(b.nearest(x - (x_unwrapped - b.offset)), 0.0, 1e-12);
+  EXPECT_GE(x, 0.0);
+  EXPECT_LT(x, b.lx);
+  // And back down through the bottom.
+  y -= 0.05;
+  vx = rate * y;
+  b.wrap_particle(x, y, vx);
+  EXPECT_NEAR(vx, rate * y, 1e-12);
+  EXPECT_GT(y, 7.9);
+}
+
+// Random clouds in Lees–Edwards boxes (no walls); overlaps allowed.
+PairSystem make_le_cloud(double lx, double ly, int n, double offset, std::uint64_t seed) {
+  RandomStream rng(seed);
+  PairSystem s;
+  s.reorder_every = 0;
+  s.box = Box::lees_edwards(lx, ly);
+  s.box.shear_images(offset / ly, 0.0);
+  s.p.resize(n);
+  s.p.n_flowing = n;
+  for (int i = 0; i < n; ++i)
+    set_disc(s.p, i, rng.uniform(0.0, lx), rng.uniform(0.0, ly), rng.uniform() < 0.5 ? 0.5 : 0.7);
+  return s;
+}
+
+std::set<IdPair> reference_le_pairs(const PairSystem& s, double extra) {
+  std::set<IdPair> out;
+  const auto& p = s.p;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const Image im = nearest_image_brute(s.box, p.x[i], p.y[i], p.x[j], p.y[j]);
+      const double cut = p.radius[i] + p.radius[j] + extra;
+      if (im.dx * im.dx + im.dy * im.dy < cut * cut) out.insert(id_pair(p.id[i], p.id[j]));
+    }
+  return out;
+}
+
+int pairs_across_y(const PairList& l, const ParticleStore& p, double ly) {
+  int n = 0;
+  for (std::size_t i = 0; i + 1 < l.offset.size(); ++i)
+    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) n += std::abs(p.y[i] - p.y[l.neighbor[k]]) > 0.5 * ly;
+  return n;
+}
+
+TEST(LeesEdwardsList, MatchesAllPairsOverTheShearedImagesForAnyOffset) {
+  const double skin = 0.3, range = 1.4 + skin;
+  std::uint64_t seed = 1;
+  // A roomy box and the smallest one the stencil accepts (4 x 3 cells).
+  for (auto [lx, ly] : {std::pair{14.0, 11.0}, std::pair{4 * range + 1e-9, 3 * range + 1e-9}}) {
+    for (double frac : {0.0, 0.013, 0.25, 0.37, -0.49, 0.5 - 1e-9, 1.0 / 3.0}) {
+      PairSystem s = make_le_cloud(lx, ly, static_cast<int>(1.2 * lx * ly), frac * lx, seed++);
+      s.list = VerletList(skin);
+      s.list.build(s.p, s.box, 0.0, 0.0);
+      const auto listed = id_pairs(s.list.pairs(), s.p);
+      EXPECT_EQ(listed, reference_le_pairs(s, skin)) << "L " << lx << " x " << ly << ", offset " << frac << " L_x";
+      EXPECT_EQ(listed, id_pairs(brute_force_pairs(s.p, s.box, skin), s.p));
+      EXPECT_GT(pairs_across_y(s.list.pairs(), s.p, ly), 0) << "no pair across the sheared boundary was tested";
+    }
+  }
+}
+
+// Shear the cloud with the images: every particle moves with the affine flow
+// plus a random walk, wrapping through the boundaries. While the list says no
+// rebuild is due, no touching pair may be missing from it.
+TEST(LeesEdwardsList, MissesNoContactUnderShearUntilARebuildIsDue) {
+  const double skin = 0.3, lx = 12.0, ly = 10.0;
+  PairSystem s = make_le_cloud(lx, ly, 120, 0.0, 9);
+  s.list = VerletList(skin);
+  RandomStream rng(10);
+  double strain = 0.0;
+  s.list.build(s.p, s.box, strain, 0.0);
+  const double dg = 0.004, rate = 1.0;
+  int rebuilds = 0, checks = 0, crossings = 0;
+  for (int step = 0; step < 3000; ++step) {
+    for (std::size_t i = 0; i < s.p.size(); ++i) {
+      s.p.x[i] += dg * s.p.y[i] + rng.uniform(-0.004, 0.004);
+      s.p.y[i] += rng.uniform(-0.02, 0.02);
+      const double y_before = s.p.y[i];
+      s.box.wrap_particle(s.p.x[i], s.p.y[i], s.p.vx[i]);
+      crossings += s.p.y[i] != y_before;
+    }
+    strain += dg;
+    s.box.shear_images(dg, rate);
+    if (s.list.needs_rebuild(s.p, s.box, strain)) {
+      s.list.build(s.p, s.box, strain, 0.0);
+      ++rebuilds;
+      continue;
+    }
+    const auto listed = id_pairs(s.list.pairs(), s.p);
+    for (const IdPair& pr : reference_le_pairs(s, 0.0)) ASSERT_TRUE(listed.count(pr)) << "step " << step;
+    ++checks;
+  }
+  EXPECT_GT(crossings, 50);
+  EXPECT_GT(rebuilds, 5);
+  EXPECT_GT(checks, 1000);
+  EXPECT_GT(std::abs(s.box.offset), 0.0);
+}
+
+// Two touching discs, once straddling the sheared boundary and once the same
+// pair moved into the interior (j where its image is, with the image's
+// velocity): the same force, torque and tangential spring, step after step.
+TEST(LeesEdwardsContact, AcrossTheBoundaryEqualsTheSameContactInside) {
+  const double lx = 10.0, ly = 8.0, rate = 0.5, dt = 1e-3;
+  ContactSpec spec;
+  spec.friction = 0.4;
+  spec.restitution = 0.3;
+  const auto law = make_law<FrictionalDiscs>(spec, dt);
+  auto pair = [&](bool across) {
+    PairSystem s;
+    s.reorder_every = 0;
+    s.box = Box::lees_edwards(lx, ly);
+    s.box.shear_images(0.3, rate);  // offset 2.4, image velocity 4
+    s.p.resize(2);
+    s.p.n_flowing = 2;
+    // i near the top; j's image just above-right of it.
+    const double xi = 3.0, yi = 7.6, dxj = 0.55, dyj = 0.7;
+    set_disc(s.p, 0, xi, yi, 0.5);
+    if (across) {
+      set_disc(s.p, 1, s.box.wrap(xi + dxj - s.box.offset), yi + dyj - ly, 0.45);
+      s.p.vx[1] = 0.3 - s.box.image_velocity;  // the image moves at 0.3
+    } else {
+      s.box = Box(lx);  // walled kind: nothing wraps in y
+      set_disc(s.p, 1, xi + dxj, yi + dyj, 0.45);
+      s.p.vx[1] = 0.3;
+    }
+    s.p.vx[0] = -0.2;
+    s.p.vy[0] = 0.1;
+    s.p.vy[1] = -0.4;
+    s.p.omega[0] = 1.0;
+    s.p.omega[1] = -2.0;
+    return s;
+  };
+  PairSystem a = pair(true), b = pair(false);
+  // Verlet steps in which the images move on with the drift.
+  auto step_le = [&](PairSystem& s) {
+    kick(s.p, 0.5 * dt);
+    drift(s.p, s.box, dt);
+    s.box.shear_images(rate * dt, rate);
+    s.rebuild_if_needed(0.0, 0.0, true);
+    s.zero_forces();
+    s.add_contact_forces(law);
+    kick(s.p, 0.5 * dt);
+  };
+  start(a, law);
+  start(b, law);
+  for (int step = 0; step < 200; ++step) {
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_NEAR(a.p.fx[i], b.p.fx[i], 1e-9 * std::abs(b.p.fx[0]) + 1e-12) << "step " << step;
+      ASSERT_NEAR(a.p.fy[i], b.p.fy[i], 1e-9 * std::abs(b.p.fy[0]) + 1e-12) << "step " << step;
+      ASSERT_NEAR(a.p.torque[i], b.p.torque[i], 1e-9 * std::abs(b.p.torque[0]) + 1e-12) << "step " << step;
+    }
+    if (step == 0) {
+      ASSERT_GT(std::hypot(b.p.fx[0], b.p.fy[0]), 1.0) << "the discs must touch";
+    }
+    step_le(a);
+    verlet_step(b, law, dt);
+  }
+}
+
+}  // namespace
+}  // namespace rheo2d::test
