@@ -3,7 +3,7 @@
 namespace rheo2d {
 
 void PairSystem::rebuild(double strain, double y_bottom, bool keep_history) {
-  const bool had_list = !list.pairs().offset.empty() && history.sx.size() == list.pairs().pairs();
+  const bool had_list = !list.pairs().offset.empty() && history.spring.size() == list.pairs().pairs();
   if (keep_history && had_list) parked_.save(list.pairs(), history, p.id.data());
   list.build(p, box, strain, y_bottom);
   if (reorder_every > 0 && builds % reorder_every == 0 && p.n_flowing > 1) {

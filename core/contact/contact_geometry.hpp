@@ -7,9 +7,8 @@ struct ContactKinematics {
   double nx, ny;       // unit normal, j -> i
   double overlap;      // delta_n > 0
   double un;           // relative normal velocity (i w.r.t. j) . n; < 0 approaching
-  double utx, uty;     // relative tangential velocity at the contact point (rotation included)
-  double m_eff;        // m_i m_j / (m_i + m_j); wall particles count as infinitely heavy
-  double sqrt_m_eff;   // both dashpots scale with it: computed once per contact
+  double ut;           // relative velocity at the contact point (rotation included) . t
+  double sqrt_m_eff;   // sqrt(m_i m_j / (m_i + m_j)), walls infinitely heavy: both dashpots scale with it
 };
 
 }  // namespace rheo2d

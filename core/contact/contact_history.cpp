@@ -15,10 +15,8 @@ void ContactHistory::save(const PairList& list, const PairHistory& h, const std:
   const std::size_t n = list.offset.size() - 1;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
-      if (h.sx[k] == 0.0 && h.sy[k] == 0.0) continue;
-      const std::uint32_t a = ids[i], b = ids[list.neighbor[k]];
-      const double sign = a < b ? 1.0 : -1.0;
-      entries_.push_back({pair_key(a, b), sign * h.sx[k], sign * h.sy[k]});
+      if (h.spring[k] == 0.0) continue;
+      entries_.push_back({pair_key(ids[i], ids[list.neighbor[k]]), h.spring[k]});
     }
   }
   std::sort(entries_.begin(), entries_.end(),
@@ -36,9 +34,7 @@ void ContactHistory::restore(const PairList& list, PairHistory& h, const std::ui
       auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
                                  [](const Entry& e, std::uint64_t v) { return e.key < v; });
       if (it == entries_.end() || it->key != key) continue;
-      const double sign = a < b ? 1.0 : -1.0;
-      h.sx[k] = sign * it->sx;
-      h.sy[k] = sign * it->sy;
+      h.spring[k] = it->spring;
     }
   }
 }

@@ -11,29 +11,27 @@
 
 namespace rheo2d {
 
-// Per-slot history arrays parallel to PairList::neighbor. The spring vector is
-// that of the list's first particle relative to its partner.
+// Per-slot history parallel to PairList::neighbor: the tangential spring
+// sigma along the contact's tangent (contact/tangential.hpp), the same number
+// from either particle of the pair.
 struct PairHistory {
-  aligned_vector<double> sx, sy;
-  void resize(std::size_t n) {
-    sx.assign(n, 0.0);
-    sy.assign(n, 0.0);
-  }
+  aligned_vector<double> spring;
+  void resize(std::size_t n) { spring.assign(n, 0.0); }
 };
 
 class ContactHistory {
  public:
   // Remember every non-zero spring of `list` (indices resolved through `ids`).
   void save(const PairList& list, const PairHistory& h, const std::uint32_t* ids);
-  // Fill `h` for `list`: pairs that had a spring get it back (oriented for the
-  // new slot), new pairs start at zero.
+  // Fill `h` for `list`: pairs that had a spring get it back, whichever slot
+  // and order the new list gives them; new pairs start at zero.
   void restore(const PairList& list, PairHistory& h, const std::uint32_t* ids) const;
   std::size_t size() const { return entries_.size(); }
 
  private:
   struct Entry {
     std::uint64_t key;  // (low id << 32) | high id
-    double sx, sy;      // spring of the low id relative to the high id
+    double spring;
   };
   std::vector<Entry> entries_;
 };

@@ -83,8 +83,7 @@ void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& l
       const double rsum = p.radius[i] + p.radius[j];
       auto no_contact = [&] {
         if constexpr (Law::needs_history) {
-          history.sx[k] = 0.0;
-          history.sy[k] = 0.0;
+          history.spring[k] = 0.0;
         }
       };
       if (dx * dx + dy * dy >= rsum * rsum) {  // bounding circles apart

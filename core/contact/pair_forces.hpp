@@ -28,20 +28,18 @@ template <class Law>
 inline void contact_force(const Law& law, ContactKinematics& c, double ux, double uy, double inv_mass_sum,
                           PairHistory& history, std::uint32_t k, double& Fx, double& Fy) {
   c.un = ux * c.nx + uy * c.ny;
-  c.utx = ux - c.un * c.nx;
-  c.uty = uy - c.un * c.ny;
-  c.m_eff = 1.0 / inv_mass_sum;
-  c.sqrt_m_eff = std::sqrt(c.m_eff);
+  c.ut = uy * c.nx - ux * c.ny;  // t = (-n_y, n_x)
+  c.sqrt_m_eff = std::sqrt(1.0 / inv_mass_sum);
   const double fn = law.normal.force(c);
-  double ftx = 0, fty = 0;
+  double ft;
   if constexpr (Law::needs_history) {
-    law.tangential.force(c, fn, history.sx[k], history.sy[k], ftx, fty);
+    ft = law.tangential.force(c, fn, history.spring[k]);
   } else {
-    double no_sx = 0, no_sy = 0;
-    law.tangential.force(c, fn, no_sx, no_sy, ftx, fty);
+    double none = 0;
+    ft = law.tangential.force(c, fn, none);
   }
-  Fx = fn * c.nx + ftx;
-  Fy = fn * c.ny + fty;
+  Fx = fn * c.nx - ft * c.ny;
+  Fy = fn * c.ny + ft * c.nx;
 }
 
 // Adds contact forces and torques into p.fx, p.fy, p.torque (not zeroed here).
@@ -72,8 +70,7 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
       const double r2 = dx * dx + dy * dy;
       if (r2 >= rsum * rsum) {
         if constexpr (Law::needs_history) {
-          history.sx[k] = 0.0;
-          history.sy[k] = 0.0;
+          history.spring[k] = 0.0;
         }
         continue;
       }

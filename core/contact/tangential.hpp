@@ -1,6 +1,7 @@
 #pragma once
 // Tangential contact policies. Each says whether it needs per-pair history;
-// the pair loop stores none when it does not.
+// the pair loop stores none when it does not. Both return the tangential
+// force along the contact's tangent t = z x n (f_t = ft t).
 #include <cmath>
 
 #include "contact/contact_geometry.hpp"
@@ -10,17 +11,20 @@ namespace rheo2d {
 // mu_p = 0: no tangential force, no history.
 struct Frictionless {
   static constexpr bool needs_history = false;
-  void force(const ContactKinematics&, double, double&, double&, double& ftx, double& fty) const {
-    ftx = 0.0;
-    fty = 0.0;
-  }
+  double force(const ContactKinematics&, double, double&) const { return 0.0; }
 };
 
-// Cundall-Strack spring with Coulomb cap. The spring s = integral of u_t dt is
-// first rotated into the current tangent plane (its length kept), then
-// advanced; f_t = -(k_t s + zeta_t u_t). If |f_t| > mu |f_n| the contact
-// slides: f_t is scaled to mu |f_n| and the spring reset to k_t |s| = mu |f_n|
-// along -f_t, so it restarts from the sliding threshold.
+// Cundall-Strack spring with Coulomb cap. The spring s = integral of u_t dt;
+// f_t = -(k_t s + zeta_t u_t). If |f_t| > mu |f_n| the contact slides: f_t is
+// capped at mu |f_n| and the spring reset to k_t |s| = mu |f_n| along -f_t,
+// so it restarts from the sliding threshold.
+//
+// In 2D the tangent plane of a contact is the line along t, so the spring is
+// one number, s = sigma t: "rotate the spring into the current tangent plane,
+// keeping its length" (what 3D codes do each step) is then exactly keeping
+// sigma while t turns with the normal. Nothing to rotate, no square roots,
+// and sigma is the same seen from either particle (n, t and the spring
+// vector all change sign), so history needs no orientation either.
 struct CoulombSpring {
   static constexpr bool needs_history = true;
   double kt = 5e3;
@@ -28,34 +32,15 @@ struct CoulombSpring {
   double mu = 0.4;
   double dt = 1e-4;
 
-  void force(const ContactKinematics& c, double fn, double& sx, double& sy, double& ftx,
-             double& fty) const {
-    const double sn = sx * c.nx + sy * c.ny;
-    if (sn != 0.0) {
-      const double len2 = sx * sx + sy * sy;
-      sx -= sn * c.nx;
-      sy -= sn * c.ny;
-      const double proj2 = sx * sx + sy * sy;
-      if (proj2 > 0.0) {
-        const double scale = std::sqrt(len2 / proj2);
-        sx *= scale;
-        sy *= scale;
-      }
-    }
-    sx += c.utx * dt;
-    sy += c.uty * dt;
-    const double zeta = two_beta_sqrt_kt * c.sqrt_m_eff;
-    ftx = -(kt * sx + zeta * c.utx);
-    fty = -(kt * sy + zeta * c.uty);
+  double force(const ContactKinematics& c, double fn, double& spring) const {
+    spring += c.ut * dt;
+    double ft = -(kt * spring + two_beta_sqrt_kt * c.sqrt_m_eff * c.ut);
     const double cap = mu * std::abs(fn);
-    const double ft2 = ftx * ftx + fty * fty;
-    if (ft2 > cap * cap) {
-      const double scale = cap / std::sqrt(ft2);
-      ftx *= scale;
-      fty *= scale;
-      sx = -ftx / kt;
-      sy = -fty / kt;
+    if (std::abs(ft) > cap) {
+      ft = std::copysign(cap, ft);
+      spring = -ft / kt;
     }
+    return ft;
   }
 };
 

@@ -306,9 +306,10 @@ File create_file(const std::string& path) {
   if (H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0 ||
       H5Pset_attr_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0 ||
       H5Pset_obj_track_times(fcpl, false) < 0 ||
-      // Most datasets here have a handful of chunks; the default chunk
-      // B-tree node (K = 32) would cost ~2 KiB of index per dataset.
-      H5Pset_istore_k(fcpl, 4) < 0 ||
+      // (No H5Pset_istore_k, though the default chunk B-tree node costs ~2 KiB
+      // of index per chunked dataset: a non-default K needs a superblock
+      // extension, whose object header carries timestamps that no property
+      // turns off, and then the same results no longer give the same bytes.)
       H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0 ||
       H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 ||
       // Cluster file systems often lack flock(); locking is a courtesy here

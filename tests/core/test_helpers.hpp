@@ -242,8 +242,7 @@ inline double elastic_energy(const PairSystem& s, double kn, double kt = 0.0) {
       const double dx = s.box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
       const double overlap = p.radius[i] + p.radius[j] - std::hypot(dx, dy);
       if (overlap > 0) e += 0.5 * kn * overlap * overlap;
-      if (kt > 0 && k < s.history.sx.size())
-        e += 0.5 * kt * (s.history.sx[k] * s.history.sx[k] + s.history.sy[k] * s.history.sy[k]);
+      if (kt > 0 && k < s.history.spring.size()) e += 0.5 * kt * s.history.spring[k] * s.history.spring[k];
     }
   }
   return e;

@@ -13,23 +13,22 @@ namespace rheo2d::test {
 namespace {
 
 struct Spring {
-  double sx, sy;
-  std::uint32_t first_id;  // id of the particle the slot's spring belongs to
+  double sigma;
+  std::uint32_t first_id;  // id of the particle whose list row holds the slot
 };
 
-// Every non-zero spring as that of the lower id relative to the higher id.
-// History slot k of list row i is the spring of i relative to neighbor[k]; the
-// spring of j relative to i is its negative (u_t of j w.r.t. i is -u_t).
+// Every non-zero spring by pair. The spring is a scalar along the contact's
+// tangent t = z x n, the same from either side (n, t and the spring vector
+// all flip), so a pair listed the other way round keeps the same number.
 std::map<IdPair, Spring> springs_by_id(const PairSystem& s) {
   std::map<IdPair, Spring> out;
   const auto& l = s.list.pairs();
   for (std::size_t i = 0; i + 1 < l.offset.size(); ++i)
     for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
-      const double sx = s.history.sx[k], sy = s.history.sy[k];
-      if (sx == 0.0 && sy == 0.0) continue;
+      const double sigma = s.history.spring[k];
+      if (sigma == 0.0) continue;
       const std::uint32_t a = s.p.id[i], b = s.p.id[l.neighbor[k]];
-      const double sign = a < b ? 1.0 : -1.0;
-      out[id_pair(a, b)] = {sign * sx, sign * sy, a};
+      out[id_pair(a, b)] = {sigma, a};
     }
   return out;
 }
@@ -88,7 +87,7 @@ TEST(ContactHistory, SpringsSurviveRebuildsAndReorders) {
   ShearedPacking sim;
   PairSystem& s = sim.s;
   const auto& law = sim.law;
-  long compared = 0, negated = 0, reordered = 0;
+  long compared = 0, from_higher_id = 0, reordered = 0;
   for (int step = 1; step <= 3000; ++step) {
     sim.step();
     if (step % 50 != 0) continue;
@@ -107,9 +106,8 @@ TEST(ContactHistory, SpringsSurviveRebuildsAndReorders) {
     for (const auto& [key, sp] : before) {
       const auto it = after.find(key);
       ASSERT_NE(it, after.end()) << "spring of ids " << key.first << "," << key.second << " lost";
-      ASSERT_EQ(it->second.sx, sp.sx) << "ids " << key.first << "," << key.second;
-      ASSERT_EQ(it->second.sy, sp.sy) << "ids " << key.first << "," << key.second;
-      negated += it->second.first_id != std::min(key.first, key.second);
+      ASSERT_EQ(it->second.sigma, sp.sigma) << "ids " << key.first << "," << key.second;
+      from_higher_id += it->second.first_id != std::min(key.first, key.second);
       ++compared;
     }
 
@@ -130,7 +128,7 @@ TEST(ContactHistory, SpringsSurviveRebuildsAndReorders) {
         ASSERT_NEAR(fa[id][c], fb[id][c], 1e-12 * scale) << "id " << id << " component " << c;
   }
   EXPECT_GT(compared, 1000);
-  EXPECT_GT(negated, 100) << "no spring listed from the higher id: the sign handling went untested";
+  EXPECT_GT(from_higher_id, 100) << "no spring listed from the higher id: the swap symmetry went untested";
   EXPECT_GT(reordered, 10) << "the reorders rarely changed the particle order";
 }
 
@@ -162,8 +160,7 @@ TEST(ContactHistory, SpringsSurvivePlainRebuildAfterMotion) {
                    ++dropped;
                    continue;
                  }
-                 EXPECT_EQ(it->second.sx, sp.sx);
-                 EXPECT_EQ(it->second.sy, sp.sy);
+                 EXPECT_EQ(it->second.sigma, sp.sigma);
                  flipped += it->second.first_id != sp.first_id;
                  ++compared;
                }

@@ -199,10 +199,13 @@ Scene overdamped_scene() {
 // window is that error, not chaos, which needs longer to amplify it). The
 // Gershgorin bound counts 6 contacts of full stiffness in the worst
 // direction, so it is conservative: this packing still runs at 4 times it
-// (wall pressure 1.27 against 1.17 at the limit), runs wrongly at 10 times
-// (2.35: inaccurate, not yet blown up, which the health checks cannot tell;
-// the validator refuses it), and blows up at 20 times, where the run fails
-// with a diagnosis instead of producing numbers.
+// (wall pressure 1.27 against 1.17 at the limit). Far past it the outcome is
+// chaotic: measured with the scalar tangential spring, 10, 30 and 50 times
+// blow up and fail with a diagnosis, while at 20 times the packing flew apart
+// without a step the checks catch (phi 0.43, wall pressure 0.07 P): health
+// checks detect blow-ups, not every inaccuracy, and the validator, which
+// refuses anything past the limit, is the guard. Asserted: the limit runs
+// right, and 30 times fails with a hint naming the key.
 TEST(OverdampedStability, ShearRunsAtTheValidatorsLimitAndFailsFarPastIt) {
   Scene sc = overdamped_scene();
   const TimeStep ts = choose_time_step(sc, smallest_diameter(sc.sizes));
@@ -223,8 +226,8 @@ TEST(OverdampedStability, ShearRunsAtTheValidatorsLimitAndFailsFarPastIt) {
   EXPECT_NEAR(at.back().phi, half.back().phi, 1e-4);
   EXPECT_NEAR(p_at, p_half, 0.01 * p_half);
   try {
-    run(20.0);
-    ADD_FAILURE() << "20 times the limit should fail";
+    run(30.0);
+    ADD_FAILURE() << "30 times the limit should fail";
   } catch (const ReplicaFailure& f) {
     EXPECT_NE(std::string(f.hint()).find("integration.dt_over_tv"), std::string::npos) << f.hint();
   }
