@@ -9,6 +9,10 @@
 // N = 10^6 prepares for a few minutes (once per process).
 #include <benchmark/benchmark.h>
 
+#include <map>
+#include <memory>
+#include <utility>
+
 #include "shear_cell_fixture.hpp"
 
 namespace rheo2d::bench {
@@ -18,6 +22,38 @@ void BM_PeerShearStep(benchmark::State& state) { shear_step(state, CellKind::pee
 BENCHMARK(BM_PeerShearStep)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {4, 0}})
     ->ArgNames({"N", "mu_x10"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+// The skin tuned by measurement: the peer scene at N = 10^4 with skins from
+// 0.1 to 0.5 <d> (the comparison itself uses LAMMPS's 0.25 <d> = 0.3 d_small).
+// A thin skin lists fewer pairs but rebuilds more often.
+void BM_PeerSkin(benchmark::State& state) {
+  const int n = 10000;
+  const double friction = state.range(1) / 10.0, skin = state.range(0) / 100.0;
+  static std::map<std::pair<double, double>, std::unique_ptr<Replica>> cache;
+  auto& slot = cache[{skin, friction}];
+  if (!slot) {
+    Scene s = peer_scene(n, friction);
+    s.integration.skin = skin;
+    slot = std::make_unique<Replica>(s, 42);
+    slot->prepare();
+    slot->shear_to(0.2);
+  }
+  Replica& r = *slot;
+  const std::int64_t chunk = 100;
+  const auto builds0 = r.counters().list_builds;
+  const auto steps0 = r.counters().steps;
+  for (auto _ : state) r.step(chunk);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * chunk * n), benchmark::Counter::kIsRate);
+  state.counters["steps_per_rebuild"] = static_cast<double>(r.counters().steps - steps0) /
+                                        std::max<std::int64_t>(1, r.counters().list_builds - builds0);
+  state.counters["skin"] = skin;
+}
+BENCHMARK(BM_PeerSkin)
+    ->ArgsProduct({{10, 15, 20, 25, 30, 40, 50}, {4, 0}})
+    ->ArgNames({"skin_x100", "mu_x10"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

@@ -49,12 +49,11 @@ HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairLi
       if (p.ellipses && overlap > 0) {
         // Bounding circles overlap all the time; the contact's own depth
         // (along the centre line, as the force uses) against the smaller minor axis.
-        auto minor_of = [&](std::size_t k) { return k < p.n_flowing ? p.minor[k] : p.radius[k]; };
         const EllipseContact c =
-            ellipse_contact(Ellipse{{p.x[i], p.y[i]}, p.radius[i], minor_of(i), p.theta[i]},
-                            Ellipse{{p.x[i] - dx, p.y[i] - dy}, p.radius[j], minor_of(j), p.theta[j]});
+            ellipse_contact(Ellipse{{p.x[i], p.y[i]}, p.radius[i], p.minor[i], p.theta[i]},
+                            Ellipse{{p.x[i] - dx, p.y[i] - dy}, p.radius[j], p.minor[j], p.theta[j]});
         overlap = c.scale < 1.0 ? c.centre_line_overlap : 0.0;
-        smaller = 2.0 * std::min(minor_of(i), minor_of(j));
+        smaller = 2.0 * std::min(p.minor[i], p.minor[j]);
       }
       if (overlap > limits.max_overlap_fraction * smaller) {
         std::ostringstream s;

@@ -26,7 +26,7 @@ struct ParticleStore {
   std::size_t n_flowing = 0, n_bottom = 0, n_top = 0;
   // Whether the flowing particles are ellipses (semi-axes radius >= minor,
   // major axis at theta). Disc code never reads `minor`. Wall particles are
-  // discs (minor = radius).
+  // then ellipses too, or discs (minor = radius) with walls.shape = "disc".
   bool ellipses = false;
 
   std::size_t size() const { return x.size(); }

@@ -139,15 +139,38 @@ void Replica::Impl::set_up() {
   p.n_bottom = bottom.diameter.size();
   p.n_top = top.diameter.size();
 
+  // A row tiles L_x: discs side by side (the draw sums to L_x); ellipses at
+  // random orientations, each spanning 2 X = 2 sqrt(a^2 cos^2 + b^2 sin^2) in
+  // x, rescaled so the spans sum to L_x (neighbours touch at most).
+  p.ellipses = scene.sizes.shape == ParticleShape::ellipse;
+  const bool ellipse_walls = p.ellipses && scene.walls.shape == WallShape::flowing;
   auto fill_row = [&](const SizeDraw& row, std::size_t begin, std::vector<double>& x0) {
+    std::vector<double> half_span(row.diameter.size());
+    double span = 0;
+    for (std::size_t k = 0; k < row.diameter.size(); ++k) {
+      const std::size_t i = begin + k;
+      p.species[i] = row.species[k];
+      if (ellipse_walls) {
+        const SemiAxes ax = semi_axes(scene.sizes, row.diameter[k]);
+        p.theta[i] = rng.uniform(0.0, std::numbers::pi);
+        const double c = std::cos(p.theta[i]), s = std::sin(p.theta[i]);
+        p.radius[i] = ax.a;
+        p.minor[i] = ax.b;
+        half_span[k] = std::sqrt(ax.a * ax.a * c * c + ax.b * ax.b * s * s);
+      } else {
+        p.radius[i] = p.minor[i] = half_span[k] = 0.5 * row.diameter[k];
+      }
+      span += 2 * half_span[k];
+    }
+    const double scale = ellipse_walls ? sys.box.lx / span : 1.0;  // disc rows are drawn to sum to L_x
     double x = 0;
     for (std::size_t k = 0; k < row.diameter.size(); ++k) {
       const std::size_t i = begin + k;
-      p.radius[i] = 0.5 * row.diameter[k];
-      p.species[i] = row.species[k];
-      p.mass[i] = std::numbers::pi * p.radius[i] * p.radius[i];
-      x0.push_back(x + p.radius[i]);
-      x += row.diameter[k];
+      p.radius[i] *= scale;
+      p.minor[i] *= scale;
+      p.mass[i] = std::numbers::pi * p.radius[i] * p.minor[i];
+      x0.push_back(x + scale * half_span[k]);
+      x += 2 * scale * half_span[k];
     }
   };
   fill_row(bottom, p.bottom_begin(), walls.x0_bottom);
@@ -156,7 +179,6 @@ void Replica::Impl::set_up() {
   for (std::size_t i = p.top_begin(); i < p.size(); ++i) top_row_mass += p.mass[i];
   walls.mass_top = scene.walls.top_mass_factor * top_row_mass;
 
-  p.ellipses = scene.sizes.shape == ParticleShape::ellipse;
   for (int i = 0; i < n; ++i) {
     const SemiAxes ax = semi_axes(scene.sizes, flow.diameter[i]);
     p.radius[i] = ax.a;
@@ -167,11 +189,14 @@ void Replica::Impl::set_up() {
     p.inv_inertia[i] = 4.0 / (p.mass[i] * (ax.a * ax.a + ax.b * ax.b));  // I = m (a^2 + b^2) / 4 (disc: m r^2 / 2)
     p.theta[i] = rng.uniform(0.0, 2.0 * std::numbers::pi);
   }
-  for (std::size_t i = p.n_flowing; i < p.size(); ++i) p.minor[i] = p.radius[i];  // wall discs
   for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = static_cast<std::uint32_t>(i);
 
+  // The rows' thickness: twice the largest vertical semi-extent.
   double wall_dmax = 0;
-  for (std::size_t i = p.n_flowing; i < p.size(); ++i) wall_dmax = std::max(wall_dmax, 2 * p.radius[i]);
+  for (std::size_t i = p.n_flowing; i < p.size(); ++i) {
+    const double a = p.radius[i], b = p.minor[i], c = std::cos(p.theta[i]), s = std::sin(p.theta[i]);
+    wall_dmax = std::max(wall_dmax, 2 * std::sqrt(a * a * s * s + b * b * c * c));
+  }
   if (lees_edwards) {
     double area = 0;
     for (int i = 0; i < n; ++i) area += p.mass[i];  // rho = 1: mass = area

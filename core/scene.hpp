@@ -20,6 +20,10 @@ enum class DragScaling { source, diameter };
 enum class DriveKind { steady, oscillatory };
 enum class RateControl { inertial_number, viscous_number };
 enum class PreparationKind { random, presheared };
+// The wall rows' particles: of the flowing particles' shape (PHYSICS.md:
+// "a row of particles of the same kind as the flowing ones"; ellipses lie at
+// random orientations, a rough row) or discs whatever the flowing shape.
+enum class WallShape { flowing, disc };
 // walls: rough walls top and bottom, pressure imposed on the top one.
 // lees_edwards: periodic in y with sheared images, no walls, the packing
 // fraction fixed (bulk rheology; pressure is then measured, not imposed).
@@ -29,7 +33,7 @@ struct SizeSpec {
   // Ellipses: semi-axes a = (d/2) sqrt(alpha), b = (d/2) / sqrt(alpha), d the
   // diameter of the disc of equal area (so "diameter" below, and the length
   // unit <d>, are equal-area diameters; a flat polydispersity in d is one in
-  // the major axis at fixed alpha). Wall particles are discs of diameter d.
+  // the major axis at fixed alpha). Wall particles: see WallSpec::shape.
   ParticleShape shape = ParticleShape::disc;
   double aspect_ratio = 3.0;        // alpha = a / b (ellipses)
   SizeKind kind = SizeKind::bidisperse;
@@ -67,6 +71,7 @@ struct CellSpec {
 };
 
 struct WallSpec {
+  WallShape shape = WallShape::flowing;
   double top_mass_factor = 1.0;  // top-wall mass / mass of its own row of particles (inertial)
   // Overdamped: the top wall moves in y at v = (F_y - P L_x) / xi with
   // xi = drag_factor * (sum of its particles' Stokes force coefficients).

@@ -242,6 +242,7 @@ constexpr EnumName<GravityKind> gravity_kinds[] = {
 
 constexpr EnumName<ParticleShape> particle_shapes[] = {
     {"disc", ParticleShape::disc}, {"ellipse", ParticleShape::ellipse}};
+constexpr EnumName<WallShape> wall_shapes[] = {{"flowing", WallShape::flowing}, {"disc", WallShape::disc}};
 constexpr EnumName<Boundary> boundaries[] = {{"walls", Boundary::walls}, {"lees_edwards", Boundary::lees_edwards}};
 constexpr EnumName<PreparationKind> preparation_kinds[] = {
     {"random", PreparationKind::random}, {"presheared", PreparationKind::presheared}};
@@ -312,6 +313,8 @@ void visit_scene(S& s, V& v) {
   v.end_table();
 
   v.table("walls", "Rough walls: rows of glued particles; the top one carries the pressure P");
+  v.choice("shape", s.walls.shape, wall_shapes,
+           "flowing (the flowing particles' shape: ellipses at random orientations for an ellipse scene) or disc");
   v.field("top_mass_factor", s.walls.top_mass_factor, above(0),
           "inertial: top-wall mass / mass of its own row of particles");
   v.field("drag_factor", s.walls.drag_factor, above(0),

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <numbers>
 #include <vector>
 
@@ -265,6 +266,72 @@ TEST(EllipsePreparation, PreshearedEllipsesAreAlignedAndRandomOnesAreNot) {
   EXPECT_GT(sheared.s2, random.s2 + 0.15);
   // Sheared ellipses align close to the flow direction x, far from y-hat.
   EXPECT_GT(std::abs(sheared.director_angle), 45.0);
+}
+
+
+// Walls of glued ellipses (walls.shape = "flowing", the default): each row is
+// ellipses of the flowing shape at random orientations whose horizontal spans
+// tile L_x, so no two neighbours overlap (the contact function says so,
+// across the periodic seam too) and the row has gaps no flowing ellipse fits
+// through; sheared, the cell holds the imposed pressure like a disc-walled one.
+// With walls.shape = "disc" the rows are discs.
+TEST(EllipseWalls, RowsOfGluedEllipsesTileTheCellWithoutOverlapAndHoldThePressure) {
+  Scene sc;
+  sc.sizes.shape = ParticleShape::ellipse;
+  sc.sizes.aspect_ratio = 3.0;
+  sc.sizes.kind = SizeKind::flat;
+  sc.sizes.polydispersity = 0.5;
+  sc.cell.n_particles = 200;
+  sc.cell.width = 14.0;
+  sc.contact.kn_over_P = 1e3;
+  sc.drive.inertial_number = 0.1;
+  Replica r(sc, 17);
+  r.prepare();  // (walls are placed with the first force evaluation)
+  ParticleState st = r.state();
+  const double alpha = sc.sizes.aspect_ratio;
+  for (int row = 1; row <= 2; ++row) {
+    std::vector<std::size_t> wall;
+    for (std::size_t k = 0; k < st.id.size(); ++k)
+      if (st.group[k] == row) wall.push_back(k);
+    ASSERT_GT(wall.size(), 5u);
+    std::sort(wall.begin(), wall.end(), [&](auto a, auto b) { return st.x[a] < st.x[b]; });
+    double span = 0;
+    std::set<long> orientations;
+    for (std::size_t m = 0; m < wall.size(); ++m) {
+      const std::size_t a = wall[m], b = wall[(m + 1) % wall.size()];
+      EXPECT_NEAR(st.radius[a] / st.minor_radius[a], alpha, 1e-12) << "wall particles keep the aspect ratio";
+      const double c = std::cos(st.theta[a]), s = std::sin(st.theta[a]);
+      span += 2 * std::hypot(st.radius[a] * c, st.minor_radius[a] * s);
+      orientations.insert(std::lround(std::fmod(st.theta[a], kPi) * 10));
+      // Neighbours (b one place to the right, across the seam for the last).
+      const double xb = m + 1 < wall.size() ? st.x[b] : st.x[b] + st.box_x;
+      const EllipseContact g = ellipse_contact(Ellipse{{st.x[a], st.y[a]}, st.radius[a], st.minor_radius[a], st.theta[a]},
+                                               Ellipse{{xb, st.y[b]}, st.radius[b], st.minor_radius[b], st.theta[b]});
+      EXPECT_GE(g.scale, 1.0 - 1e-9) << "wall neighbours overlap (row " << row << ", position " << m << ")";
+    }
+    EXPECT_NEAR(span, st.box_x, 1e-9) << "the horizontal spans must tile L_x";
+    EXPECT_GT(orientations.size(), wall.size() / 2) << "wall ellipses must lie at random orientations";
+  }
+  // Sheared against the rough rows, the top wall carries P on average, and
+  // the bulk stress agrees with it.
+  double wall = 0, bulk = 0;
+  int samples = 0;
+  r.shear_to(1.5, [&](const Sample& x) {
+    if (x.strain < 0.5) return;
+    wall += x.wall_pressure;
+    bulk += x.syy;
+    ++samples;
+  });
+  ASSERT_GT(samples, 20);
+  EXPECT_NEAR(wall / samples, 1.0, 0.05) << "the ellipse wall must hold the imposed pressure";
+  EXPECT_NEAR(bulk / samples, wall / samples, 0.1) << "bulk sigma_yy and the wall's pressure must agree";
+  // Disc rows on request.
+  sc.walls.shape = WallShape::disc;
+  st = Replica(sc, 17).state();
+  for (std::size_t k = 0; k < st.id.size(); ++k)
+    if (st.group[k] != 0) {
+      ASSERT_EQ(st.radius[k], st.minor_radius[k]);
+    }
 }
 
 }  // namespace

@@ -86,7 +86,7 @@ TEST(SceneReader, KeyCaseMattersButIsSuggested) {
 TEST(SceneReader, UnknownKeyWithoutNearMatchListsTheKnownKeys) {
   const auto e = only_error("[walls]\nbottom_roughness = 2\n");
   EXPECT_EQ(e.key, "walls.bottom_roughness");
-  EXPECT_TRUE(contains(e.message, "known keys in [walls]: top_mass_factor"));
+  EXPECT_TRUE(contains(e.message, "known keys in [walls]: shape, top_mass_factor, drag_factor"));
 }
 
 TEST(SceneReader, KeyUnderTheWrongTableSaysWhereItBelongs) {
@@ -463,6 +463,7 @@ TEST(SceneReader, RoundTripOfANonDefaultScene) {
   s.sizes.polydispersity = 0.3;
   s.contact = {123456.789, 0.1 + 0.2, 1.0, 1.0 / 3.0, false};
   s.cell = {Boundary::walls, 2345, 51.25, 0.71, 0.33};  // (lees_edwards refuses the gravity below)
+  s.walls.shape = WallShape::disc;
   s.walls.top_mass_factor = 2.5;
   s.walls.drag_factor = 0.75;
   s.dynamics.kind = DynamicsKind::overdamped;
