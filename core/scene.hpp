@@ -49,7 +49,8 @@ struct ContactSpec {
   double restitution = 0.1;  // normal (and tangential) restitution e in (0,1]
   double friction = 0.4;     // Coulomb coefficient mu_p; 0 => no history at all
   // The dashpot can make f_n attractive near separation; by default it is
-  // clamped to f_n >= 0 (as in LAMMPS/most DEM codes).
+  // clamped to f_n >= 0 (as many DEM codes do; LAMMPS's granular styles only
+  // with limit_damping).
   bool clamp_normal = true;
   bool operator==(const ContactSpec&) const = default;
 };
