@@ -59,7 +59,8 @@ inline Scene dense_ellipse_scene(int n, double friction) {
 // 0.3 d_small, shear rate 0.1 in units where d_small = 1 and rho = 1. Here
 // lengths are in the number-mean diameter (d_small = 1/1.2), so the skin is
 // 0.25 <d> and the rate that gives the same strain per step is 0.1 x 1.2
-// (t_c scales as the length: k_n / P and rho fixed).
+// (t_c scales as the length: k_n / P and rho fixed). Unclamped normal force,
+// as LAMMPS's default (tools/peer/compare.py runs both codes so).
 inline Scene peer_scene(int n, double friction) {
   Scene s;
   s.cell.boundary = Boundary::lees_edwards;
@@ -75,6 +76,7 @@ inline Scene peer_scene(int n, double friction) {
   s.contact.kt_over_kn = 0.5;
   s.contact.restitution = 0.1;
   s.contact.friction = friction;
+  s.contact.clamp_normal = false;  // as LAMMPS's gran/hooke(/history) without limit_damping
   s.integration.skin = 0.3 * d_small;
   s.drive.inertial_number = 0.1 * 1.2;
   s.preparation.swell_time = 1.0;
