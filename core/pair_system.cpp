@@ -21,6 +21,7 @@ void PairSystem::rebuild(double strain, double y_bottom, bool keep_history) {
   if (keep_history) {
     if (had_list) parked_.restore(list.pairs(), history, p.id.data());
     else history.resize(list.pairs().pairs());
+    parked_.release();  // (parked only across the build: no memory held between builds)
   }
 }
 

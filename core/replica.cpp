@@ -534,6 +534,8 @@ void Replica::prepare() {
   m.walls.place(p, m.sys.box, m.shear_rate * m.walls.gap());  // the top row moves with the flow too
   m.forces_valid = false;
   m.prepared = true;
+  std::vector<double>().swap(m.full_radius);  // the swelling is over
+  std::vector<double>().swap(m.full_minor);
 }
 
 void Replica::shear_to(double target, const std::function<void(const Sample&)>& on_sample) {

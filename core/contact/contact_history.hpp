@@ -27,6 +27,9 @@ class ContactHistory {
   // and order the new list gives them; new pairs start at zero.
   void restore(const PairList& list, PairHistory& h, const std::uint32_t* ids) const;
   std::size_t size() const { return entries_.size(); }
+  // Frees the parked springs (after restore): 16 B per spring not held
+  // between builds, for one allocation per build.
+  void release() { std::vector<Entry>().swap(entries_); }
 
  private:
   struct Entry {
