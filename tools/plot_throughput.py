@@ -97,6 +97,8 @@ def main():
             marker = "s--" if code == "lammps" else "D:"
             ax.plot(n, [r / 1e6 for r in rate], marker, color=colours.get(style, None), mfc="none",
                     label=f"{code} ({style}, compare.py)")
+            ax_ratio.plot(n, [rate[0] / r for r in rate], marker, color=colours.get(style, None), mfc="none",
+                          label=f"{code} ({style}, compare.py)")
         for style in ("frictional", "frictionless"):
             ours, theirs = dict(series.get(("rheo2d", style), [])), dict(series.get(("lammps", style), []))
             for n in sorted(set(ours) & set(theirs)):
