@@ -14,17 +14,36 @@
 //     point) on the same centres with the equal-area radii sqrt(ab), for the
 //     cost ratio.
 // Each iteration evaluates all 10^4 pairs; `per_pair` is the time per pair.
+//
+// And the whole pair-force kernel (PairSystem::add_contact_forces, frictional;
+// BM_EllipseForceKernel, BM_DiscForceKernel) on the benchmark cells of
+// bench_step.cpp (N = 1000, alpha = 3 ellipses and the disc cell; as prepared,
+// at a strain of 0.2, and sheared on to 2, where the ellipse cell has three
+// times the contacts), without integration or list builds: two position sets
+// one time step apart (x + v dt, theta + omega dt) alternate, so every
+// evaluation starts from the lambda cache and springs of the previous step,
+// as in a run (the list is freshly built, so pairs never solved hold the cold
+// guess). `per_particle` is the time per particle and evaluation; counters,
+// per particle: the pairs each stage of the ellipse loop sees (list, bounding
+// circles overlapping, proved apart at the cached lambda without a Newton
+// step, solved, touching), and the Newton steps per solved pair.
 // Run:
-//   build/release/bench/rheo2d_bench --benchmark_filter='EllipseContact|DiscContactSameCentres'
+//   build/release/bench/rheo2d_bench --benchmark_filter='EllipseContact|DiscContactSameCentres|ForceKernel'
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstddef>
+#include <map>
+#include <memory>
 #include <numbers>
+#include <tuple>
 #include <vector>
 
+#include "contact/contact_law.hpp"
 #include "contact/ellipse_contact.hpp"
+#include "pair_system.hpp"
 #include "random.hpp"
+#include "shear_cell_fixture.hpp"
 
 namespace rheo2d::bench {
 namespace {
@@ -154,6 +173,137 @@ void BM_DiscContactSameCentres(benchmark::State& state) {
   per_pair_counters(state, 0);
 }
 BENCHMARK(BM_DiscContactSameCentres)->Unit(benchmark::kMicrosecond);
+
+// A PairSystem holding a prepared cell's particles (walls as fixed
+// particles), its list built with the scene's skin.
+PairSystem system_from(const Replica& r) {
+  const ParticleState s = r.state();
+  const std::size_t n_flowing = static_cast<std::size_t>(r.scene().cell.n_particles);
+  PairSystem sys;
+  sys.box = Box(s.box_x);
+  sys.list = VerletList(r.scene().integration.skin);
+  sys.reorder_every = 1;
+  auto& p = sys.p;
+  p.resize(s.id.size());
+  p.n_flowing = n_flowing;
+  p.ellipses = !s.minor_radius.empty();
+  for (std::size_t i = 0; i < s.id.size(); ++i) {
+    p.x[i] = s.x[i];
+    p.y[i] = s.y[i];
+    p.vx[i] = s.vx[i];
+    p.vy[i] = s.vy[i];
+    p.theta[i] = s.theta[i];
+    p.omega[i] = s.omega[i];
+    p.radius[i] = s.radius[i];
+    p.minor[i] = p.ellipses ? s.minor_radius[i] : s.radius[i];
+    p.mass[i] = std::numbers::pi * p.radius[i] * p.minor[i];
+    const bool flowing = s.group[i] == 0;
+    p.inv_mass[i] = flowing ? 1.0 / p.mass[i] : 0.0;
+    const double a2b2 = p.radius[i] * p.radius[i] + p.minor[i] * p.minor[i];
+    p.inv_inertia[i] = flowing ? 4.0 / (p.mass[i] * a2b2) : 0.0;
+    p.id[i] = s.id[i];
+    p.species[i] = s.species[i];
+  }
+  sys.rebuild(0.0, 0.0, true);
+  return sys;
+}
+
+// The pairs each stage of the ellipse loop sees, with the positions and the
+// lambda cache the kernel bench below uses (from the other position set).
+struct StageCounts {
+  double list = 0, bounding = 0, apart_at_cache = 0, solved = 0, touching = 0, iterations = 0;
+};
+
+StageCounts stage_counts(const PairSystem& sys) {
+  StageCounts c;
+  const auto& p = sys.p;
+  const PairList& list = sys.list.pairs();
+  long it = 0;
+  for (std::size_t i = 0; i + 1 < list.offset.size(); ++i)
+    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+      const std::uint32_t j = list.neighbor[k];
+      ++c.list;
+      double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+      sys.box.minimum_image(dx, dy);
+      const double r2 = dx * dx + dy * dy, rsum = p.radius[i] + p.radius[j];
+      if (r2 >= rsum * rsum) continue;
+      ++c.bounding;
+      const PwMaximum m = pw_maximum(ellipse_shape(p.radius[i], p.minor[i], p.theta[i]),
+                                     ellipse_shape(p.radius[j], p.minor[j], p.theta[j]), -dx, -dy, r2,
+                                     sys.lambda[k], kForceNewtonTolerance);
+      if (m.apart && m.iterations == 0) {
+        ++c.apart_at_cache;
+        continue;
+      }
+      ++c.solved;
+      it += m.iterations;
+      c.touching += !m.apart;
+    }
+  c.iterations = c.solved > 0 ? double(it) / c.solved : 0.0;
+  return c;
+}
+
+// The benchmark cell sheared on to `strain` (its own replica: bench_step.cpp's
+// prepared cell stays as it is). At strain 0.2 (the prepared cell) the
+// ellipse cell is still dilated from the shear start, with half the contacts
+// it has later (~0.5 touching pairs per particle, ~1.1 after a strain of 2).
+Replica& sheared_cell(int n, CellKind kind, double strain) {
+  if (strain <= 0.2) return prepared_cell(n, 0.4, kind);
+  static std::map<std::tuple<int, CellKind, double>, std::unique_ptr<Replica>> cache;
+  auto& slot = cache[{n, kind, strain}];
+  if (!slot) {
+    slot = std::make_unique<Replica>(kind == CellKind::ellipses ? dense_ellipse_scene(n, 0.4) : dense_shear_scene(n, 0.4), 42);
+    slot->prepare();
+    slot->shear_to(strain);
+  }
+  return *slot;
+}
+
+void BM_ForceKernel(benchmark::State& state, CellKind kind) {
+  const int n = static_cast<int>(state.range(0));
+  Replica& r = sheared_cell(n, kind, state.range(1) / 10.0);
+  PairSystem sys = system_from(r);
+  const double dt = r.time_step();
+  const FrictionalDiscs law = std::get<FrictionalDiscs>(select_contact_law(r.scene().contact, 1.0, dt));
+  // The second position set, one step on.
+  aligned_vector<double> x = sys.p.x, y = sys.p.y, theta = sys.p.theta;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x[i] = sys.box.wrap(x[i] + sys.p.vx[i] * dt);
+    y[i] += sys.p.vy[i] * dt;
+    theta[i] += sys.p.omega[i] * dt;
+  }
+  auto swap_positions = [&] {
+    std::swap(sys.p.x, x);
+    std::swap(sys.p.y, y);
+    std::swap(sys.p.theta, theta);
+  };
+  sys.zero_forces();
+  sys.add_contact_forces(law);  // the cache at the first set
+  swap_positions();
+  StageCounts c;
+  if (sys.p.ellipses) c = stage_counts(sys);
+  for (auto _ : state) {
+    sys.zero_forces();
+    sys.add_contact_forces(law);
+    benchmark::ClobberMemory();
+    swap_positions();
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["per_particle"] = benchmark::Counter(
+      double(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["pairs_in_list"] = static_cast<double>(sys.list.pairs().pairs()) / n;
+  if (sys.p.ellipses) {
+    state.counters["bounding"] = c.bounding / n;
+    state.counters["apart_at_cache"] = c.apart_at_cache / n;
+    state.counters["solved"] = c.solved / n;
+    state.counters["touching"] = c.touching / n;
+    state.counters["newton_iterations"] = c.iterations;
+  }
+}
+void BM_EllipseForceKernel(benchmark::State& state) { BM_ForceKernel(state, CellKind::ellipses); }
+void BM_DiscForceKernel(benchmark::State& state) { BM_ForceKernel(state, CellKind::granular); }
+BENCHMARK(BM_EllipseForceKernel)->ArgsProduct({{1000}, {2, 20}})->ArgNames({"N", "strain_x10"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DiscForceKernel)->ArgsProduct({{1000}, {2, 20}})->ArgNames({"N", "strain_x10"})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace rheo2d::bench

@@ -41,12 +41,12 @@ class PairSystem {
   // Ellipses: the maximiser of the contact function cached per list slot
   // (reset at each build: one cold solve per pair per rebuild).
   aligned_vector<double> lambda;
-  aligned_vector<double> axis_x, axis_y;  // ellipses: scratch for the major axes, per force evaluation
+  EllipseScratch ellipse_scratch;  // ellipses: per-evaluation scratch of the pair loop
 
   template <class Law, class Observer = NoContactObserver>
   void add_contact_forces(const Law& law, Observer&& observe = {}) {
     if (p.ellipses)
-      add_ellipse_pair_forces(p, box, list.pairs(), history, lambda, axis_x, axis_y, law,
+      add_ellipse_pair_forces(p, box, list.pairs(), history, lambda, ellipse_scratch, law,
                               std::forward<Observer>(observe));
     else
       add_pair_forces(p, box, list.pairs(), history, law, std::forward<Observer>(observe));

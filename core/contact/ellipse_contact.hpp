@@ -139,7 +139,15 @@
 // parallel ellipses, whose n is then m_i), point = midpoint of the support
 // points, pw_point = x_i. Finite and continuous along that approach; it cannot
 // be antisymmetric under swapping the pair (the swap picks j's minor axis).
+#include <bit>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
 #include <Eigen/Core>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace rheo2d {
 
@@ -188,5 +196,316 @@ EllipseContact ellipse_contact(const OrientedEllipse& i, const OrientedEllipse& 
                                double lambda_guess = kEllipseLambdaAuto, double newton_tolerance = kEllipseNewtonTol);
 EllipseContact ellipse_contact(const Ellipse& i, const Ellipse& j,
                                double lambda_guess = kEllipseLambdaAuto);
+
+// ---------------------------------------------------------------------------
+// The force loop's fast path (contact/ellipse_pair_forces.hpp): the same
+// maximiser lambda* of the same contact function, found from a closed form of
+// F instead of two 2x2 solves per Newton step, inline, with an early exit for
+// pairs that are certainly apart. It returns lambda and the two scalars the
+// force needs; ellipse_contact above stays the reference for everything else.
+//
+// Closed form. For 2x2 matrices C^{-1} = adj(C) / det C, and adj is linear in
+// the entries, so with mu = 1 - lambda
+//   N(lambda) = r^T adj(C) r = mu N_i + lambda N_j,   N_k = r^T adj(M_k) r = b_k^2 r^2 + (a_k^2 - b_k^2) (m_k.r)^2,
+//   D(lambda) = det C = mu^2 a_i^2 b_i^2 + lambda^2 a_j^2 b_j^2 + lambda mu X,
+//   X = tr(adj(M_i) M_j) = a_i^2 b_j^2 + a_j^2 b_i^2 + (a_i^2 - b_i^2)(a_j^2 - b_j^2)(e_i x e_j)^2,
+//   F(lambda) = lambda mu N / D
+// (every sum of positive terms, so N, D and F carry no cancellation; for discs
+// N = L r^2, D = L^2 with L = mu r_i^2 + lambda r_j^2, exactly). F' has the
+// sign of the quartic
+//   g(lambda) = (mu - lambda) N D + lambda mu (N' D - N D'),
+//   g'(lambda) = 2 [(mu - lambda) N' D - N D - lambda mu N D''/2],
+// (N' = N_j - N_i, D' = 2 (lambda D_j - mu D_i) + (mu - lambda) X,
+// D''/2 = D_i + D_j - X), positive left of lambda* and negative right of it
+// (F concave), g(0) = N_i D_i > 0 > g(1) = -N_j D_j. The safeguarded Newton
+// iteration of ellipse_contact (closed bracket kept by the sign of g,
+// bisection when a step leaves it or g' >= 0, stop after a Newton step shorter
+// than the tolerance, bisection-only stop at kEllipseBracketTol, the same
+// iteration cap and the same shape-aware guess for lambda outside (0, 1)) runs
+// on g, with one addition: within 1e-3 of the root a step h = -g/g' gets
+// Chebyshev's second-order term -g'' h^2 / (2 g'), so the error it leaves is
+// O(h^3) instead of O(h^2), with
+//   g''(lambda) = -6 N' D - 2 N D' + 2 (mu - lambda) N' D' - D'' ((mu - lambda) N + lambda mu N').
+// One step is ~35 flops and one division, against two solves, ~60 flops and
+// two divisions, and from a cached lambda it is nearly always the only one
+// (kForceNewtonTolerance in ellipse_pair_forces.hpp). The root is the same
+// (g = F' lambda mu N D with lambda mu N D > 0).
+//
+// Lanes. The first step and the force geometry are written once for
+// T = double and for T = Lanes (two pairs in one SSE2 register, GCC/Clang
+// vector extensions): the operations per lane are the same, so both give the
+// same bits, and the force loop solves its candidates two at a time, each
+// lane the first step only falling back to the scalar loop (pw_solve).
+//
+// Early exit. s^2 = max F >= F(lambda) for every lambda, so an iterate with
+// lambda mu N >= D proves s >= 1: the pair does not overlap, and the solve
+// stops there (`apart`, no force). From a cached lambda this is decided in the
+// first step for nearly every pair whose bounding circles overlap but whose
+// ellipses do not; it implies the centre-line projection test (at
+// lambda = h_i / (h_i + h_j), F >= rho^2 / (h_i + h_j)^2 by Cauchy-Schwarz),
+// which it replaces. A pair not stopped this way is tested again at the
+// accepted lambda: touching iff lambda mu N < D (s < 1), the same decision as
+// ellipse_contact's scale < 1 up to the round-off of s, a NaN included (not
+// touching).
+
+// One ellipse's shape, computed once per particle per force evaluation (one
+// cache line). For discs (a = b) d = 0 exactly zeroes every anisotropic term,
+// so their axis never enters a result.
+struct alignas(64) EllipseShape {
+  double ex, ey;  // unit major axis e = (cos theta, sin theta); m = (-ey, ex)
+  double a2, b2;  // semi-axes squared
+  double d;       // a^2 - b^2
+  double det;     // det M = a^2 b^2
+};
+
+// The range of fast_sincos_kernel: |x| < kFastSincosRange.
+inline constexpr double kFastSincosRange = 1e6;
+
+// sin and cos of x to 1 ulp (|error| <= 1.2e-16 measured against libm over
+// |x| < 1e6) with no library call and no branch, so that a loop over
+// particles vectorises: Cody-Waite reduction by pi/2 (exact for
+// |x| < 2^20 pi/2) and fdlibm's minimax kernels on [-pi/4, pi/4]. Outside
+// |x| < kFastSincosRange (and for NaN, inf) the result is meaningless: use
+// fast_sincos, or libm.
+[[gnu::always_inline]] inline void fast_sincos_kernel(double x, double& s, double& c) {
+  constexpr double inv_pio2 = 6.36619772367581382433e-01;
+  constexpr double pio2_1 = 1.57079632673412561417e+00;   // the first 33 bits of pi/2
+  constexpr double pio2_1t = 6.07710050650619224932e-11;  // pi/2 - pio2_1
+  constexpr double round_magic = 6755399441055744.0;      // 1.5 * 2^52: t - magic rounds to an integer
+  const double t = x * inv_pio2 + round_magic;
+  const double n = t - round_magic;
+  const std::uint64_t quadrant = std::bit_cast<std::uint64_t>(t);  // n mod 2^51 in the low bits
+  const double r = (x - n * pio2_1) - n * pio2_1t;
+  const double z = r * r;
+  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  const double sin_r = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+  const double hz = 0.5 * z, w = 1.0 - hz;
+  const double cos_r = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+  // quadrant q: (sin, cos)(x) = (sin r, cos r), (cos r, -sin r), (-sin r, -cos r), (-cos r, sin r)
+  const std::uint64_t swap = std::uint64_t{0} - (quadrant & 1);
+  const std::uint64_t sb = std::bit_cast<std::uint64_t>(sin_r), cb = std::bit_cast<std::uint64_t>(cos_r);
+  s = std::bit_cast<double>(((cb & swap) | (sb & ~swap)) ^ ((quadrant & 2) << 62));
+  c = std::bit_cast<double>(((sb & swap) | (cb & ~swap)) ^ (((quadrant + 1) & 2) << 62));
+}
+
+inline void fast_sincos(double x, double& s, double& c) {
+  if (std::abs(x) < kFastSincosRange) {
+    fast_sincos_kernel(x, s, c);
+  } else {
+    s = std::sin(x);
+    c = std::cos(x);
+  }
+}
+
+// The shapes of particles [0, n): semi-axes a (p.radius), b (p.minor),
+// orientation theta.
+inline void ellipse_shapes(std::size_t n, const double* __restrict a, const double* __restrict b,
+                           const double* __restrict theta, EllipseShape* __restrict out) {
+  for (std::size_t i = 0; i < n; ++i) {
+    EllipseShape e;
+    fast_sincos_kernel(theta[i], e.ey, e.ex);
+    e.a2 = a[i] * a[i];
+    e.b2 = b[i] * b[i];
+    e.d = e.a2 - e.b2;
+    e.det = e.a2 * e.b2;
+    out[i] = e;
+  }
+  for (std::size_t i = 0; i < n; ++i)  // beyond the kernel's range (rare): libm
+    if (!(std::abs(theta[i]) < kFastSincosRange)) {
+      out[i].ey = std::sin(theta[i]);
+      out[i].ex = std::cos(theta[i]);
+    }
+}
+
+inline EllipseShape ellipse_shape(double a, double b, double theta) {
+  EllipseShape e;
+  ellipse_shapes(1, &a, &b, &theta, &e);
+  return e;
+}
+
+// Two doubles in one register (GCC/Clang vector extensions; SSE2 on x86-64,
+// element-wise elsewhere), and what the templates below need of them.
+using Lanes = double __attribute__((vector_size(16)));
+using LaneMask = decltype(Lanes{} < Lanes{});  // all bits set where true
+using LaneInt = decltype(LaneMask{}[0] + 0);    // its 64-bit element
+
+inline double lane_sqrt(double x) { return std::sqrt(x); }
+inline Lanes lane_sqrt(Lanes x) {
+#if defined(__SSE2__)
+  return std::bit_cast<Lanes>(_mm_sqrt_pd(std::bit_cast<__m128d>(x)));
+#else
+  return Lanes{std::sqrt(x[0]), std::sqrt(x[1])};
+#endif
+}
+inline double lane_abs(double x) { return std::abs(x); }
+inline Lanes lane_abs(Lanes x) {
+  constexpr LaneInt all_but_sign = static_cast<LaneInt>(~0ull >> 1);
+  const LaneMask magnitude = {all_but_sign, all_but_sign};
+  return std::bit_cast<Lanes>(std::bit_cast<LaneMask>(x) & magnitude);
+}
+inline bool lane_not(bool m) { return !m; }
+inline LaneMask lane_not(LaneMask m) { return ~m; }
+inline double lane_select(bool m, double a, double b) { return m ? a : b; }
+inline Lanes lane_select(LaneMask m, Lanes a, Lanes b) {
+  return std::bit_cast<Lanes>((std::bit_cast<LaneMask>(a) & m) | (std::bit_cast<LaneMask>(b) & ~m));
+}
+template <class T>
+using LaneBool = decltype(T{} < T{});
+
+// The lambda-independent coefficients of N(lambda) and D(lambda) for one pair.
+template <class T>
+struct PwPairT {
+  T ni, nj;  // N_i, N_j: r^T adj(M_k) r
+  T x;       // X = tr(adj(M_i) M_j)
+  T ci, cj;  // e_i.r, e_j.r
+};
+using PwPair = PwPairT<double>;
+
+// r = x_j - x_i, r2 = |r|^2 > 0.
+[[gnu::always_inline]] inline PwPair pw_pair(const EllipseShape& ei, const EllipseShape& ej, double rx, double ry,
+                                             double r2) {
+  PwPair c;
+  c.ci = ei.ex * rx + ei.ey * ry;
+  c.cj = ej.ex * rx + ej.ey * ry;
+  const double ti = ei.ex * ry - ei.ey * rx, tj = ej.ex * ry - ej.ey * rx;  // m.r
+  c.ni = ei.b2 * r2 + ei.d * ti * ti;
+  c.nj = ej.b2 * r2 + ej.d * tj * tj;
+  const double cross = ei.ex * ej.ey - ei.ey * ej.ex;
+  c.x = ei.a2 * ej.b2 + ej.a2 * ei.b2 + ei.d * ej.d * cross * cross;
+  return c;
+}
+
+// The shape-aware guess h_i / (h_i + h_j), h_k the support of ellipse k along r:
+// exact lambda* = r_i / (r_i + r_j) for discs.
+inline double pw_cold_guess(const EllipseShape& ei, const EllipseShape& ej, double r2, const PwPair& c) {
+  const double hi = std::sqrt(ei.b2 * r2 + ei.d * c.ci * c.ci), hj = std::sqrt(ej.b2 * r2 + ej.d * c.cj * c.cj);
+  return hi / (hi + hj);
+}
+
+// N and D at lambda.
+template <class T>
+struct PwAt {
+  T n, det;
+};
+template <class T>
+[[gnu::always_inline]] inline PwAt<T> pw_at(const PwPairT<T>& c, T det_i, T det_j, T lambda) {
+  const T mu = 1.0 - lambda, lm = lambda * mu;
+  return {mu * c.ni + lambda * c.nj, mu * mu * det_i + lambda * lambda * det_j + lm * c.x};
+}
+
+// F(lambda) >= 1 (or NaN): proves s >= 1, the pair does not overlap.
+[[gnu::always_inline]] inline bool pw_apart_at(const PwPair& c, double det_i, double det_j, double lambda) {
+  const PwAt<double> at = pw_at(c, det_i, det_j, lambda);
+  return !(lambda * (1.0 - lambda) * at.n < at.det);
+}
+
+// One step from lambda: g, g' and the corrected Newton point.
+template <class T>
+struct PwStep {
+  T g, dg, newton_step, next;
+};
+template <class T>
+[[gnu::always_inline]] inline PwStep<T> pw_step(const PwPairT<T>& c, T det_i, T det_j, T lambda, const PwAt<T>& at) {
+  const T mu = 1.0 - lambda, lm = lambda * mu, u = mu - lambda;
+  const T dn = c.nj - c.ni, half_d2 = det_i + det_j - c.x;
+  const T d_det = 2.0 * (lambda * det_j - mu * det_i) + u * c.x;
+  PwStep<T> s;
+  s.g = u * at.n * at.det + lm * (dn * at.det - at.n * d_det);
+  s.dg = 2.0 * (u * dn * at.det - at.n * at.det - lm * at.n * half_d2);
+  const T d2g = -6.0 * dn * at.det - 2.0 * at.n * d_det + 2.0 * u * dn * d_det - 2.0 * half_d2 * (u * at.n + lm * dn);
+  const T inv_dg = 1.0 / s.dg;
+  s.newton_step = -s.g * inv_dg;
+  // Chebyshev's second-order term, near the root only (plain Newton further out)
+  const T second = lane_select(lane_abs(s.newton_step) < 1e-3, -0.5 * d2g * inv_dg * s.newton_step * s.newton_step, T{});
+  s.next = lambda + s.newton_step + second;
+  return s;
+}
+
+template <class T>
+struct PwMaximumT {
+  T lambda;       // the accepted maximiser (or the iterate that proved the pair apart)
+  T n, det;       // N and D at lambda: s^2 = lambda (1 - lambda) n / det
+  LaneBool<T> apart;  // s >= 1 (or NaN): no contact
+};
+struct PwMaximum : PwMaximumT<double> {
+  int iterations;  // steps taken (Newton or bisection)
+};
+
+template <class T>
+[[gnu::always_inline]] inline PwMaximumT<T> pw_result(const PwPairT<T>& c, T det_i, T det_j, T lambda) {
+  const PwAt<T> at = pw_at(c, det_i, det_j, lambda);
+  PwMaximumT<T> out;
+  out.lambda = lambda;
+  out.n = at.n;
+  out.det = at.det;
+  out.apart = lane_not(lambda * (1.0 - lambda) * at.n < at.det);
+  return out;
+}
+
+// The first step from a lambda that pw_apart_at did not reject, as the loop
+// of pw_solve takes it; `done` where that loop would stop after it (the step
+// is inside the bracket and shorter than the tolerance), and then the result
+// is pw_solve's. Elsewhere (or for NaN) the result is meaningless.
+template <class T>
+[[gnu::always_inline]] inline PwMaximumT<T> pw_first_step(const PwPairT<T>& c, T det_i, T det_j, T lambda,
+                                                          double newton_tolerance, LaneBool<T>& done) {
+  const PwStep<T> s = pw_step(c, det_i, det_j, lambda, pw_at(c, det_i, det_j, lambda));
+  // the bracket after this step: [lambda, 1] if g > 0, [0, lambda] if g < 0 (g = 0: the root, next = lambda)
+  const T lo = lane_select(s.g > 0.0, lambda, T{}), hi = lane_select(s.g < 0.0, lambda, T{} + 1.0);
+  done = (s.dg < 0.0) & (s.next >= lo) & (s.next <= hi) & (lane_abs(s.newton_step) < newton_tolerance);
+  return pw_result(c, det_i, det_j, s.next);
+}
+
+// The safeguarded iteration from lambda in (0, 1); det_k = a_k^2 b_k^2.
+// newton_tolerance: the Newton step below which lambda is accepted (after
+// that step, corrected to second order; see "Closed form" above).
+[[gnu::always_inline]] inline PwMaximum pw_solve(const PwPair& c, double det_i, double det_j, double lambda,
+                                                 double newton_tolerance) {
+  double lo = 0.0, hi = 1.0;
+  int iterations = 0;
+  while (true) {
+    const PwAt<double> at = pw_at(c, det_i, det_j, lambda);
+    if (!(lambda * (1.0 - lambda) * at.n < at.det) || iterations == kEllipseMaxIterations) {
+      // apart (F(lambda) >= 1 proves s >= 1), or at the cap (not reached in practice)
+      PwMaximum out;
+      out.lambda = lambda;
+      out.n = at.n;
+      out.det = at.det;
+      out.apart = !(lambda * (1.0 - lambda) * at.n < at.det);
+      out.iterations = iterations;
+      return out;
+    }
+    ++iterations;
+    const PwStep<double> s = pw_step(c, det_i, det_j, lambda, at);
+    if (s.g > 0.0) {
+      lo = lambda;
+    } else if (s.g < 0.0) {
+      hi = lambda;
+    } else {
+      break;  // exact root
+    }
+    const double newton = s.dg < 0.0 ? s.next : lo - 1.0;  // lo - 1: force bisection
+    const double next = newton >= lo && newton <= hi ? newton : 0.5 * (lo + hi);
+    lambda = next;
+    if (next == newton ? std::abs(s.newton_step) < newton_tolerance : hi - lo < kEllipseBracketTol) break;
+  }
+  PwMaximum out;
+  static_cast<PwMaximumT<double>&>(out) = pw_result(c, det_i, det_j, lambda);
+  out.iterations = iterations;
+  return out;
+}
+
+// All of it: r = x_j - x_i (r2 = |r|^2 > 0); lambda_guess as for ellipse_contact.
+inline PwMaximum pw_maximum(const EllipseShape& ei, const EllipseShape& ej, double rx, double ry, double r2,
+                            double lambda_guess, double newton_tolerance) {
+  const PwPair c = pw_pair(ei, ej, rx, ry, r2);
+  const double lambda = lambda_guess > 0.0 && lambda_guess < 1.0 ? lambda_guess : pw_cold_guess(ei, ej, r2, c);
+  return pw_solve(c, ei.det, ej.det, lambda, newton_tolerance);
+}
 
 }  // namespace rheo2d
