@@ -5,6 +5,7 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <sstream>
 #include <variant>
 
 #include "contact/contact_law.hpp"
@@ -474,22 +475,33 @@ void Replica::prepare() {
     m.run_steps(1, false);
   }
   m.hold_top = m.lees_edwards;  // Lees–Edwards: the volume stays fixed
-  // Until at rest, or fail once the clock passes `deadline`.
-  auto settle = [&](double deadline) {
+  // Until at rest, or fail once the clock passes `deadline`; `stage` names
+  // the settling in the diagnosis.
+  auto settle = [&](double deadline, const char* stage) {
     for (;;) {
       m.run_steps(chunk, false);
       const Sample s = measure_sample(m.snapshot(), 0.0);
+      const double wall_force = std::abs(m.walls.net_force_y(lx)) / (m.walls.pressure * lx);
       const bool still = s.kinetic_energy < prep.rest_kinetic &&
-                         (m.lees_edwards ||
-                          (std::abs(m.walls.net_force_y(lx)) < prep.rest_force * m.walls.pressure * lx &&
-                           std::abs(m.walls.vy_top) < std::sqrt(prep.rest_kinetic)));
+                         (m.lees_edwards || (wall_force < prep.rest_force &&
+                                             std::abs(m.walls.vy_top) < std::sqrt(prep.rest_kinetic)));
       if (still) break;
-      if (m.time > deadline)
-        throw ReplicaFailure("preparation did not come to rest within t = " + std::to_string(prep.max_time),
-                             "raise preparation.max_time or preparation.damping", m.step_count);
+      if (m.time > deadline) {
+        // What was still moving tells which criterion to relax.
+        std::ostringstream why;
+        why << "preparation: the packing did not come to rest " << stage << " within preparation.max_time = "
+            << prep.max_time << ": kinetic energy per particle " << s.kinetic_energy << " (rest_kinetic "
+            << prep.rest_kinetic << ")";
+        if (!m.lees_edwards)
+          why << ", top wall's net force " << wall_force << " P L_x (rest_force " << prep.rest_force
+              << "), its speed " << std::abs(m.walls.vy_top) << " (sqrt(rest_kinetic) "
+              << std::sqrt(prep.rest_kinetic) << ")";
+        throw ReplicaFailure(why.str(), "raise preparation.max_time or preparation.damping",
+                             m.step_count);
+      }
     }
   };
-  settle(prep.max_time);
+  settle(prep.max_time, "after swelling");
   if (prep.kind == PreparationKind::presheared) {
     // Steady shear in the scene's own dynamics (its law and step), then stop
     // the walls and settle as above.
@@ -513,7 +525,7 @@ void Replica::prepare() {
     m.preparing = true;
     m.dt = m.preparation_step.dt;
     m.forces_valid = false;
-    settle(m.time + prep.max_time);
+    settle(m.time + prep.max_time, "after the preshear stopped");
   }
   m.damping = 0.0;
   m.preparing = false;

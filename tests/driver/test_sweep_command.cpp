@@ -237,7 +237,7 @@ values = [400.0, 0.01]
   const auto failed_tasks = h5::read_dataset<std::int64_t>(f, "failures/task");
   const auto status = h5::read_strings(f, "failures/status");
   EXPECT_EQ(failed_tasks.size(), 6u);  // 3 inertial numbers x 2 replicas of max_time = 0.01
-  for (const auto& s : status) EXPECT_NE(s.find("preparation did not come to rest"), std::string::npos) << s;
+  for (const auto& s : status) EXPECT_NE(s.find("did not come to rest"), std::string::npos) << s;
   const auto ok = h5::read_dataset<double>(f, "summary/replicas_ok");
   const auto mu = h5::read_dataset<double>(f, "summary/mu");
   ASSERT_EQ(ok.size(), 6u);

@@ -167,6 +167,11 @@ inertial_number = {a.shear_rate * scale!r}
 dt_over_tc = {a.dt_over_tc!r}
 skin = {a.skin / scale!r}
 
+[preparation]
+# the packing need only be jammed: both codes start from the same state and
+# time steady shear after it (the default 1e-8 takes minutes longer at 1e5)
+rest_kinetic = {a.rest_kinetic!r}
+
 [sampling]
 total_strain = {total_strain!r}
 start_strain = {start_strain!r}
@@ -312,6 +317,9 @@ def main(argv=None):
     ap.add_argument("--prep-strain", type=float, default=0.01,
                     help="strain of rheo2d's packing run whose final state LAMMPS starts from")
     ap.add_argument("--seed", type=int, default=1, help="rheo2d seed (the packing)")
+    ap.add_argument("--rest-kinetic", type=float, default=1e-6,
+                    help="rheo2d preparation.rest_kinetic of the packing (kinetic energy per particle "
+                         "in P <d>^2 below which it is at rest; the scene default 1e-8 is slower)")
     ap.add_argument("--workdir", default=os.path.join(ROOT, "build", "peer-run"),
                     help="scenes, packings, logs and results go here")
     ap.add_argument("--rheo2d", default=os.path.join(ROOT, "build", "release", "driver", "rheo2d"))
