@@ -1,0 +1,281 @@
+#!/usr/bin/python3
+"""Orientational arrest of ellipses under oscillatory shear (Paper I): S2,
+the mean angle, phi and Z against the accumulated strain for every point of a
+rheo2d ellipse sweep, with their relaxation fits, P(theta) at the first and
+last sample, and the relaxation strain of S2 against the friction.
+
+    /usr/bin/python3 tools/plot_arrest.py [results/ellipse_arrest.h5] [-o figure.png]
+
+Input: a sweep results file (docs/results-layout.md) such as the one of
+cases/validation/ellipse_arrest.toml: ellipse points differing in
+contact.friction and preparation.kind (random / presheared). Per point, from
+/points/pNNNN/ensemble/ (docs/sweep-reference.md):
+
+  timeseries/{strain, s2, mean_angle, phi, z} and their _stderr: the replicas'
+      mean on a grid of accumulated strain Gamma (4 gamma_0 per period; the
+      samples oscillate within a period, so start and end values here are
+      means over the first and the last period);
+  fits/{s2, mean_angle, phi, z}: X(Gamma) = X_inf + (X0 - X_inf) exp(-Gamma/Gamma_X)
+      (attributes parameters, values, errors, converged, message);
+  orientation/{bin_edges, first, last}: P(theta) of the folded angle of the
+      major axis to y-hat, in 1/deg.
+
+The friction and the preparation are read from each point's resolved scene.
+
+Printed: per point S2 and the mean angle at the first and last sample, the
+fitted Gamma_S2 with its error (or why the fit did not converge), and the
+checks of PHYSICS.md's expectation: frictional ellipses relax from both
+preparations to one state (their fitted S2_inf, phi_inf agree within the
+combined errors, 3 sigma; a fit parameter's error is the larger of its
+covariance and bootstrap errors), frictionless ones stay arrested (S2 over
+the last period within 3 standard errors of the first). No relaxation was
+seen where the fit did not converge, puts Gamma_S2 beyond the run, or S2 did
+not change from the first to the last period: drawn as arrows at the run's
+length in the Gamma_S2 panel.
+"""
+import argparse
+import math
+import sys
+
+import numpy as np
+import matplotlib
+
+matplotlib.use("Agg")
+from matplotlib.figure import Figure  # noqa: E402
+
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+sys.dont_write_bytecode = True  # no __pycache__ in tools/ for the import below
+from plot_mu_of_j import (InputError, _text, default_output, open_sweep, read_table,  # noqa: E402
+                          scene_value, sweep_label)
+
+SERIES = (("s2", r"$S_2$"), ("mean_angle", r"$\langle\theta\rangle$ (deg)"), ("phi", r"$\phi$"),
+          ("z", r"$Z$"))
+STYLE = {"random": "-", "presheared": "--"}
+
+
+def relax(fit, G):
+    X_inf, X0, G_X = fit["X_inf"], fit["X0"], fit["G_X"]
+    return X_inf + (X0 - X_inf) * np.exp(-G / G_X)
+
+
+def read_fit(group):
+    a = group.attrs
+    names = [_text(n) for n in a["parameters"]]
+    values = np.asarray(a["values"], dtype=float)
+    errors = np.asarray(a["errors"], dtype=float)
+    out = {n: v for n, v in zip(names, values)}
+    out.update({"d" + n: e for n, e in zip(names, errors)})
+    if "bootstrap_errors" in a:
+        out.update({"b" + n: e for n, e in zip(names, np.asarray(a["bootstrap_errors"], dtype=float))})
+    out["converged"] = bool(int(a["converged"]))
+    out["message"] = _text(a["message"]) if "message" in a else ""
+    return out
+
+
+def collect(path, f):
+    cols = read_table(f, path, required=("phi",), optional=("replicas_ok",))
+    points = []
+    for i, scene in enumerate(cols["scene"]):
+        point = int(cols["point"][i])
+        if scene_value(scene, "sizes.shape", "disc") != "ellipse":
+            continue
+        if "replicas_ok" in cols and cols["replicas_ok"][i] < 1:
+            print(f"plot_arrest: point {point}: no completed replica, left out", file=sys.stderr)
+            continue
+        base = f"points/p{point:04d}/ensemble"
+        try:
+            g = f[base]
+            ts = g["timeseries"]
+            row = dict(point=point, mu_p=float(scene_value(scene, "contact.friction", float("nan"))),
+                       prep=str(scene_value(scene, "preparation.kind", "random")),
+                       amplitude=float(scene_value(scene, "drive.amplitude", float("nan"))),
+                       J=float(scene_value(scene, "drive.viscous_number", float("nan"))),
+                       G=np.asarray(ts["strain"][()], dtype=float))
+            for key, _ in SERIES:
+                row[key] = np.asarray(ts[key][()], dtype=float)
+                row[key + "_err"] = np.asarray(ts[key + "_stderr"][()], dtype=float)
+                row["fit_" + key] = read_fit(g["fits"][key])
+            o = g["orientation"]
+            row["edges"] = np.asarray(o["bin_edges"][()], dtype=float)
+            row["first"] = np.asarray(o["first"][()], dtype=float)
+            row["last"] = np.asarray(o["last"][()], dtype=float)
+        except KeyError as e:
+            raise InputError(f"{path}: point {point} lacks {base}/... ({e}); an ellipse sweep "
+                             f"written before the orientation analysis, or not finished?") from None
+        points.append(row)
+    if not points:
+        raise InputError(f"{path}: no ellipse points (sizes.shape = \"ellipse\") with a completed replica")
+    return points
+
+
+def period_means(r, key):
+    """The series' mean over its first and over its last period (accumulated
+    strain 4 gamma_0 each; the samples oscillate within a period), with
+    standard errors from the ensemble stderr of the samples in it."""
+    G, x, e = r["G"], r[key], r[key + "_err"]
+    period = 4 * r["amplitude"] if r["amplitude"] > 0 else (G[-1] - G[0]) / 10
+    out = []
+    for window in (G <= G[0] + period, G >= G[-1] - period):
+        ok = window & np.isfinite(x)
+        if not ok.any():
+            out.append((math.nan, math.nan))
+            continue
+        err = e[ok][np.isfinite(e[ok])]
+        # samples within a period are correlated: the period mean is as
+        # uncertain as a typical sample, not sqrt(n) better
+        out.append((float(np.mean(x[ok])), float(np.median(err)) if err.size else math.nan))
+    return out
+
+
+def changed(r, key):
+    """Whether the first and last period means differ by more than 3 combined
+    standard errors: the change (last - first) and the verdict."""
+    (a, da), (b, db) = period_means(r, key)
+    sig = math.hypot(da, db) if np.isfinite(da) and np.isfinite(db) else 0.0
+    return b - a, abs(b - a) > 3 * sig
+
+
+def relaxation_seen(r, key="s2"):
+    """A fitted relaxation strain inside the run, of a series that changed."""
+    fit = r["fit_" + key]
+    return (fit["converged"] and np.isfinite(fit["G_X"]) and fit["G_X"] < r["G"][-1]
+            and changed(r, key)[1])
+
+
+def fit_error(fit, name):
+    """The larger of the covariance and the bootstrap error: the samples of a
+    series are correlated, so the covariance alone is too small."""
+    return max(fit["d" + name], fit.get("b" + name, 0.0))
+
+
+def checks(points):
+    """PHYSICS.md's expectation as printed verdicts."""
+    lines = []
+    by_mu = {}
+    for r in points:
+        by_mu.setdefault(r["mu_p"], {})[r["prep"]] = r
+    for mu_p, preps in sorted(by_mu.items()):
+        if mu_p > 0 and {"random", "presheared"} <= preps.keys():
+            a, b = preps["random"], preps["presheared"]
+            for key in ("s2", "phi"):
+                fa, fb = a["fit_" + key], b["fit_" + key]
+                if not (fa["converged"] and fb["converged"]):
+                    bad = fa if not fa["converged"] else fb
+                    lines.append(f"mu_p = {mu_p:g}: {key}: no relaxation fit ({bad['message']})")
+                    continue
+                diff = abs(fa["X_inf"] - fb["X_inf"])
+                ea, eb = fit_error(fa, "X_inf"), fit_error(fb, "X_inf")
+                sig = math.hypot(ea, eb)
+                verdict = "one state" if diff <= 3 * sig else "DIFFERENT states"
+                lines.append(f"mu_p = {mu_p:g}: {key}_inf random {fa['X_inf']:.4f} ± {ea:.4f}, "
+                             f"presheared {fb['X_inf']:.4f} ± {eb:.4f}: {verdict} "
+                             f"(|diff| = {diff / sig if sig > 0 else math.inf:.1f} sigma)")
+        if mu_p == 0:
+            for prep, r in sorted(preps.items()):
+                (s0, ds0), (s1, ds1) = period_means(r, "s2")
+                change, moved = changed(r, "s2")
+                lines.append(f"mu_p = 0, {prep}: S2 over the first period {s0:.3f} ± {ds0:.3f}, the last "
+                             f"{s1:.3f} ± {ds1:.3f}: {'RELAXES' if moved else 'arrested'} "
+                             f"(change {change:+.3f})")
+    return lines
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("file", nargs="?", default="results/ellipse_arrest.h5",
+                    help="sweep results file (default results/ellipse_arrest.h5)")
+    ap.add_argument("-o", "--output", default=None, help="figure file (default: the input's name with .png)")
+    ap.add_argument("--dpi", type=int, default=130)
+    args = ap.parse_args(argv)
+    output = args.output or default_output(args.file)
+    try:
+        f = open_sweep(args.file)
+        with f:
+            points = collect(args.file, f)
+            name, commit, reps = sweep_label(f)
+    except InputError as e:
+        print(f"plot_arrest: error: {e}", file=sys.stderr)
+        return 1
+
+    frictions = sorted({r["mu_p"] for r in points})
+    colour = {m: f"C{k}" for k, m in enumerate(frictions)}
+
+    print(f"{name} ({args.file}, rheo2d {commit}, {reps} replicas per point)")
+    print(f"{'point':>5} {'mu_p':>5} {'preparation':>11} {'S2 first':>8} {'S2 last':>8} "
+          f"{'<th> first':>10} {'<th> last':>9} {'Gamma_S2':>18} {'S2_inf':>16}  note")
+    for r in sorted(points, key=lambda r: (r["mu_p"], r["prep"])):
+        (s0, _), (s1, _) = period_means(r, "s2")
+        (a0, _), (a1, _) = period_means(r, "mean_angle")
+        fit = r["fit_s2"]
+        gs = f"{fit['G_X']:8.3g} ± {fit_error(fit, 'G_X'):7.2g}" if fit["converged"] else f"{'—':>18}"
+        si = f"{fit['X_inf']:7.4f} ± {fit_error(fit, 'X_inf'):6.4f}" if fit["converged"] else f"{'—':>16}"
+        if relaxation_seen(r):
+            note = ""
+        elif not fit["converged"]:
+            note = f"no relaxation within the run: {fit['message']}"
+        else:
+            note = "no relaxation within the run (S2 unchanged from the first to the last period)"
+        print(f"{r['point']:5d} {r['mu_p']:5.2f} {r['prep']:>11} {s0:8.3f} {s1:8.3f} {a0:10.1f} {a1:9.1f} "
+              f"{gs} {si}  {note}")
+    for line in checks(points):
+        print(line)
+
+    fig = Figure(figsize=(13, 7.5))
+    axes = fig.subplots(2, 3)
+    for ax, (key, label) in zip([axes[0, 0], axes[0, 1], axes[1, 0], axes[1, 1]], SERIES):
+        for r in points:
+            c, ls = colour[r["mu_p"]], STYLE.get(r["prep"], ":")
+            G, y, e = r["G"], r[key], r[key + "_err"]
+            ax.plot(G, y, ls, color=c, lw=1.2, label=rf"$\mu_p = {r['mu_p']:g}$, {r['prep']}")
+            if np.isfinite(e).any():
+                ax.fill_between(G, y - e, y + e, color=c, alpha=0.15, lw=0)
+            fit = r["fit_" + key]
+            if fit["converged"]:
+                ax.plot(G, relax(fit, G), ":", color="k", lw=0.8)
+        ax.set_xlabel(r"accumulated strain $\Gamma$")
+        ax.set_ylabel(label)
+    axes[0, 0].legend(fontsize=7, loc="best")
+    axes[0, 0].set_title("dotted: relaxation fits", fontsize=8, loc="right")
+
+    ax = axes[0, 2]
+    for r in points:
+        mid = 0.5 * (r["edges"][1:] + r["edges"][:-1])
+        c, ls = colour[r["mu_p"]], STYLE.get(r["prep"], ":")
+        ax.plot(mid, r["first"], ls, color=c, lw=0.8, alpha=0.5)
+        ax.plot(mid, r["last"], ls, color=c, lw=1.6)
+    ax.axhline(1 / 180, color="grey", lw=0.6)
+    ax.set_xlabel(r"$\theta$ to $\hat y$ (deg)")
+    ax.set_ylabel(r"$P(\theta)$ (1/deg)")
+    ax.set_title("thin: first sample, thick: last", fontsize=8, loc="right")
+
+    ax = axes[1, 2]
+    top = max(r["G"][-1] for r in points)
+    for r in points:
+        fit = r["fit_s2"]
+        marker = "o" if r["prep"] == "random" else "s"
+        if relaxation_seen(r):
+            ax.errorbar(r["mu_p"], fit["G_X"], yerr=fit_error(fit, "G_X"), fmt=marker, color=colour[r["mu_p"]],
+                        mfc="none" if r["prep"] == "presheared" else None)
+        else:  # no relaxation seen: Gamma_S2 beyond the run
+            ax.annotate("", xy=(r["mu_p"], 2 * top), xytext=(r["mu_p"], top),
+                        arrowprops=dict(arrowstyle="->", color=colour[r["mu_p"]]))
+            ax.plot(r["mu_p"], top, marker, color=colour[r["mu_p"]], mfc="none")
+    ax.set_yscale("log")
+    lo = min([r["fit_s2"]["G_X"] for r in points if relaxation_seen(r)] + [top]) / 3
+    ax.set_ylim(lo, 3 * top)
+    ax.set_xlabel(r"$\mu_p$")
+    ax.set_ylabel(r"$\Gamma_{S_2}$")
+    ax.set_title("o random, □ presheared; arrow: not relaxed in the run", fontsize=8, loc="right")
+    ax.axhline(top, color="grey", lw=0.6, ls=":")
+
+    drives = ", ".join(sorted({f"J' = {r['J']:g}, gamma_0 = {r['amplitude']:g}" for r in points}))
+    fig.suptitle(f"{name}: orientational arrest, {drives} (rheo2d {commit}, {reps} replicas per point)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(output, dpi=args.dpi)
+    print(f"wrote {output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
