@@ -870,6 +870,7 @@ Sweep read_sweep_file(const std::string& path) {
 
 double estimated_particle_steps(const Scene& scene) {
   const TimeStep ts = choose_time_step(scene, smallest_diameter(scene.sizes));
+  const TimeStep prep_ts = preparation_time_step(scene, smallest_diameter(scene.sizes));
   const auto& prep = scene.preparation;
   const double prep_time = std::max(prep.swell_time, std::min(prep.swell_time + settle_time_estimate, prep.max_time));
   // Gamma grows at the mean |gamma_dot|: (2/pi) gamma_dot0 for an oscillation.
@@ -882,7 +883,12 @@ double estimated_particle_steps(const Scene& scene) {
     steady.drive.kind = DriveKind::steady;
     shear_steps += scene.preparation.preshear_strain / (make_shear_drive(steady).steady_rate * ts.dt);
   }
-  return static_cast<double>(scene.cell.n_particles) * (prep_time / ts.dt + shear_steps);
+  return static_cast<double>(scene.cell.n_particles) * (prep_time / prep_ts.dt + shear_steps);
+}
+
+double reference_particle_steps_per_core_second(const Scene& scene) {
+  return scene.sizes.shape == ParticleShape::ellipse ? reference_ellipse_particle_steps_per_core_second
+                                                      : reference_disc_particle_steps_per_core_second;
 }
 
 std::string task_table(const Sweep& sweep) {
@@ -890,18 +896,24 @@ std::string task_table(const Sweep& sweep) {
   out << "sweep " << sweep.name << " (" << sweep.source_file << "): " << sweep.points.size() << " points x "
       << sweep.replicas << " replicas = " << sweep.tasks.size() << " tasks, sweep seed " << sweep.seed << "\n";
   out << "base scene: " << (sweep.base_scene_file.empty() ? "inline [scene]" : sweep.base_scene_file) << "\n";
-  std::vector<double> cost;
-  for (const SweepPoint& p : sweep.points) cost.push_back(estimated_particle_steps(p.scene));
+  std::vector<double> cost, seconds;  // per point: particle-steps, and core-seconds at the reference rate
+  for (const SweepPoint& p : sweep.points) {
+    cost.push_back(estimated_particle_steps(p.scene));
+    seconds.push_back(cost.back() / reference_particle_steps_per_core_second(p.scene));
+  }
+  bool discs = false, ellipses = false;
+  for (const SweepPoint& p : sweep.points) (p.scene.sizes.shape == ParticleShape::ellipse ? ellipses : discs) = true;
   char line[160];
   std::snprintf(line, sizeof line, "%6s %6s %7s %20s %14s  %s\n", "task", "point", "replica", "seed", "particle-steps",
                 "parameters");
   out << line;
-  double total = 0, largest = 0;
+  double total = 0, total_seconds = 0, longest = 0;
   for (const SweepTask& t : sweep.tasks) {
     const SweepPoint& p = sweep.points[static_cast<std::size_t>(t.point)];
     const double c = cost[static_cast<std::size_t>(t.point)];
     total += c;
-    largest = std::max(largest, c);
+    total_seconds += seconds[static_cast<std::size_t>(t.point)];
+    longest = std::max(longest, seconds[static_cast<std::size_t>(t.point)]);
     std::string params;
     for (const auto& [k, v] : p.parameters) params += (params.empty() ? "" : ", ") + k + " = " + v;
     if (params.empty()) params = "(the base scene)";
@@ -909,10 +921,13 @@ std::string task_table(const Sweep& sweep) {
                   static_cast<unsigned long long>(t.seed), sig(c, 3).c_str());
     out << line << params << "\n";
   }
-  const double rate = reference_particle_steps_per_core_second;
+  std::string rates;
+  if (discs) rates = sig(reference_disc_particle_steps_per_core_second, 2) + " (discs)";
+  if (ellipses)
+    rates += (rates.empty() ? "" : ", ") + sig(reference_ellipse_particle_steps_per_core_second, 2) + " (ellipses)";
   out << "total: " << sweep.tasks.size() << " tasks, " << sig(total, 3) << " particle-steps (estimated); about "
-      << sig(total / rate, 3) << " core-seconds at " << sig(rate, 2)
-      << " particle-steps/s per core; the longest task about " << sig(largest / rate, 3) << " s\n";
+      << sig(total_seconds, 3) << " core-seconds at " << rates
+      << " particle-steps/s per core; the longest task about " << sig(longest, 3) << " s\n";
   return out.str();
 }
 

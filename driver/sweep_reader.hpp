@@ -60,16 +60,20 @@ Sweep read_sweep_string(std::string_view text, const std::string& source_name = 
 // Cost estimate of one replica of `scene`, in particle-steps (flowing
 // particles x time steps, the unit of the progress line's throughput):
 //   n_particles * (preparation_steps + total_strain / (I dt)),
-// dt = dt_over_tc * t_c with t_c = pi sqrt(m_s / (2 k_n)) of the lightest
-// (small-small) pair, exactly as the replica sets it, and the preparation
+// dt the scene's step, exactly as the replica sets it, and the preparation
 // estimated as swell_time + 35 (settling time, in <d> sqrt(rho/P)) — capped
-// at max_time, where preparation gives up — divided by dt. See
+// at max_time, where preparation gives up — divided by the preparation's
+// step (inertial and dry, whatever the scene's dynamics). See
 // docs/sweep-reference.md for the calibration.
 double estimated_particle_steps(const Scene& scene);
 
-// Particle-steps per second of one core on a 1000-disc cell (the measured
-// throughput of cases/quickstart.toml), for turning estimates into times.
-inline constexpr double reference_particle_steps_per_core_second = 3e7;
+// Particle-steps per second of one core, for turning estimates into times:
+// measured on a 1000-disc cell (cases/quickstart.toml) and on 1000 overdamped
+// ellipses with Stokes drag (cases/validation/ellipse_arrest.toml; an
+// ellipse step costs several disc steps, README "Performance").
+inline constexpr double reference_disc_particle_steps_per_core_second = 3e7;
+inline constexpr double reference_ellipse_particle_steps_per_core_second = 4e6;
+double reference_particle_steps_per_core_second(const Scene& scene);
 
 // For `rheo2d sweep --dry-run`: a header, one line per task (index, point,
 // replica, seed, estimated particle-steps, parameters), and the totals.

@@ -744,10 +744,12 @@ TEST(SweepReader, QuickstartSweepReadsAndFitsItsTimeBudget) {
   }
   // The cost estimate (not a measurement): about two minutes on 2 cores at
   // the reference 3e7 particle-steps/s per core.
-  const double estimate_2cores = total / (2 * reference_particle_steps_per_core_second);
+  const double rate = reference_particle_steps_per_core_second(base);
+  EXPECT_EQ(rate, reference_disc_particle_steps_per_core_second);
+  const double estimate_2cores = total / (2 * rate);
   EXPECT_GT(estimate_2cores, 45);
   EXPECT_LT(estimate_2cores, 130);
-  EXPECT_LT(longest / reference_particle_steps_per_core_second, estimate_2cores);
+  EXPECT_LT(longest / rate, estimate_2cores);
 }
 
 }  // namespace
