@@ -45,8 +45,8 @@ from matplotlib.figure import Figure  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 sys.dont_write_bytecode = True  # no __pycache__ in tools/ for the import below
-from plot_mu_of_j import (InputError, _text, default_output, open_sweep, read_table,  # noqa: E402
-                          scene_value, sweep_label)
+from plot_mu_of_j import (InputError, _text, default_output, load_sweep, read_table,  # noqa: E402
+                          scene_value)
 
 SERIES = (("s2", r"$S_2$"), ("mean_angle", r"$\langle\theta\rangle$ (deg)"), ("phi", r"$\phi$"),
           ("z", r"$Z$"))
@@ -188,14 +188,10 @@ def main(argv=None):
     ap.add_argument("--dpi", type=int, default=130)
     args = ap.parse_args(argv)
     output = args.output or default_output(args.file)
-    try:
-        f = open_sweep(args.file)
-        with f:
-            points = collect(args.file, f)
-            name, commit, reps = sweep_label(f)
-    except InputError as e:
-        print(f"plot_arrest: error: {e}", file=sys.stderr)
+    loaded = load_sweep(args.file, collect, "plot_arrest")
+    if loaded is None:
         return 1
+    points, (name, commit, reps) = loaded
 
     frictions = sorted({r["mu_p"] for r in points})
     colour = {m: f"C{k}" for k, m in enumerate(frictions)}

@@ -148,6 +148,19 @@ def read_table(f, path, required, optional=()):
     return cols
 
 
+def load_sweep(path, collect, prog):
+    """Opens the sweep results file, reads it with collect(path, f) and the
+    sweep's label: (rows, (name, commit, replicas)), or None after printing
+    the InputError as `prog: error: ...` (the scripts then exit with 1)."""
+    try:
+        f = open_sweep(path)
+        with f:
+            return collect(path, f), sweep_label(f)
+    except InputError as e:
+        print(f"{prog}: error: {e}", file=sys.stderr)
+        return None
+
+
 def scene_value(scene, dotted, default=None):
     node = scene
     for part in dotted.split("."):
@@ -336,14 +349,10 @@ def main(argv=None):
     ap.add_argument("--dpi", type=int, default=130)
     args = ap.parse_args(argv)
     output = args.output or default_output(args.file)
-    try:
-        f = open_sweep(args.file)
-        with f:
-            rows = collect(args.file, f)
-            name, commit, reps = sweep_label(f)
-    except InputError as e:
-        print(f"plot_mu_of_j: error: {e}", file=sys.stderr)
+    loaded = load_sweep(args.file, collect, "plot_mu_of_j")
+    if loaded is None:
         return 1
+    rows, (name, commit, reps) = loaded
 
     frictions = sorted({r["mu_p"] for r in rows})
     fig = Figure(figsize=(15, 6.4), layout="constrained")

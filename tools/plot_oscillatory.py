@@ -41,8 +41,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 sys.dont_write_bytecode = True  # no __pycache__ in tools/ for the import below
-from plot_mu_of_j import (InputError, default_output, open_sweep, plain_log_labels,  # noqa: E402
-                          read_table, scene_value, sweep_label)
+from plot_mu_of_j import (InputError, default_output, load_sweep, plain_log_labels,  # noqa: E402
+                          read_table, scene_value)
 
 OSC_COLUMNS = ("abs_eta_star", "eta_prime", "eta_double_prime")
 MARKERS = "osD^vP*X"
@@ -119,14 +119,10 @@ def main(argv=None):
     ap.add_argument("--dpi", type=int, default=130)
     args = ap.parse_args(argv)
     output = args.output or default_output(args.file)
-    try:
-        f = open_sweep(args.file)
-        with f:
-            osc, steady = collect(args.file, f, args.zcol)
-            name, commit, reps = sweep_label(f)
-    except InputError as e:
-        print(f"plot_oscillatory: error: {e}", file=sys.stderr)
+    loaded = load_sweep(args.file, lambda path, f: collect(path, f, args.zcol), "plot_oscillatory")
+    if loaded is None:
         return 1
+    (osc, steady), (name, commit, reps) = loaded
 
     frictions = sorted({r["mu_p"] for r in osc + steady}, key=lambda m: (math.isnan(m), m))
     many_mu = len(frictions) > 1
