@@ -22,6 +22,11 @@ contact.friction and preparation.kind (random / presheared). Per point, from
 
 The friction and the preparation are read from each point's resolved scene.
 
+With four or more frictions mu_p > 0 whose S2 relaxed (a friction sweep such
+as cases/validation/ellipse_arrest_mu.toml), Paper I's divergence
+Gamma_S2 / Gamma_S2(mu_max) = a mu_p^(-beta) + c is fitted (curve_fit,
+weighted by the Gamma_S2 errors) and drawn on log axes.
+
 Printed: per point S2 and the mean angle at the first and last sample, the
 fitted Gamma_S2 with its error (or why the fit did not converge), and the
 checks of PHYSICS.md's expectation: frictional ellipses relax from both
@@ -180,6 +185,32 @@ def checks(points):
     return lines
 
 
+def fit_divergence(points):
+    """Paper I's Gamma_S2(mu_p) / Gamma_S2(mu_max) = a mu_p^(-beta) + c over
+    the points with mu_p > 0 whose S2 relaxed in the run (scipy curve_fit,
+    weighted by the Gamma_S2 errors). None with fewer than 4 distinct
+    frictions (3 parameters and something left to judge them by)."""
+    from scipy.optimize import curve_fit
+
+    rows = [(r["mu_p"], r["fit_s2"]["G_X"], fit_error(r["fit_s2"], "G_X"))
+            for r in points if r["mu_p"] > 0 and relaxation_seen(r)]
+    if len({m for m, _, _ in rows}) < 4:
+        return None
+    mu, G, dG = (np.array(c, dtype=float) for c in zip(*rows))
+    ref = np.mean(G[mu == mu.max()])
+    y, dy = G / ref, dG / ref
+    model = lambda m, a, beta, c: a * m ** (-beta) + c  # noqa: E731
+    weighted = bool(np.all(np.isfinite(dy)) and np.all(dy > 0))
+    try:
+        values, cov = curve_fit(model, mu, y, p0=(0.1, 1.0, 0.9), sigma=dy if weighted else None,
+                                absolute_sigma=weighted, maxfev=20000)
+    except RuntimeError as e:
+        return {"message": f"no fit: {e}"}
+    errors = np.sqrt(np.diag(cov))
+    return {"a": values[0], "beta": values[1], "c": values[2], "errors": errors, "ref": ref,
+            "mu_max": mu.max(), "model": model, "message": ""}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("file", nargs="?", default="results/ellipse_arrest.h5",
@@ -256,6 +287,20 @@ def main(argv=None):
             ax.annotate("", xy=(r["mu_p"], 2 * top), xytext=(r["mu_p"], top),
                         arrowprops=dict(arrowstyle="->", color=colour[r["mu_p"]]))
             ax.plot(r["mu_p"], top, marker, color=colour[r["mu_p"]], mfc="none")
+    div = fit_divergence(points)
+    if div is not None and not div["message"]:
+        m = np.geomspace(min(r["mu_p"] for r in points if r["mu_p"] > 0), div["mu_max"], 100)
+        ax.plot(m, div["ref"] * div["model"](m, div["a"], div["beta"], div["c"]), "k:", lw=0.8)
+        ax.set_xscale("log")
+        a, beta, c = div["a"], div["beta"], div["c"]
+        da, dbeta, dc = div["errors"]
+        print(f"Gamma_S2 / Gamma_S2(mu_p = {div['mu_max']:g}) = a mu_p^-beta + c: a = {a:.3g} ± {da:.2g}, "
+              f"beta = {beta:.3g} ± {dbeta:.2g}, c = {c:.3g} ± {dc:.2g}")
+    elif div is not None:
+        print(f"Gamma_S2(mu_p): {div['message']}")
+    else:
+        print("Gamma_S2(mu_p): fewer than 4 frictions > 0 with a relaxation inside the run: no divergence fit "
+              "(cases/validation/ellipse_arrest_mu.toml is the sweep for it)")
     ax.set_yscale("log")
     lo = min([r["fit_s2"]["G_X"] for r in points if relaxation_seen(r)] + [top]) / 3
     ax.set_ylim(lo, 3 * top)
