@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <numbers>
+#include <vector>
 
 #include "contact/contact_law.hpp"
 #include "pair_system.hpp"
@@ -57,8 +58,53 @@ void BM_ContactKernel(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
   state.counters["pairs_in_list"] = static_cast<double>(sys.list.pairs().pairs());
 }
-BENCHMARK(BM_ContactKernel<FrictionalDiscs>)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ContactKernel<FrictionlessDiscs>)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ContactKernel<FrictionalDiscs>)->Arg(1000)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
+
+// The kernel over `configs` configurations of one N = 1000 cell taken 500
+// steps apart, one per iteration in turn. With one configuration the branch
+// predictor learns the whole touching / not-touching pattern of the list
+// (2.5k pairs) and the data stay in L2: the small cell then runs far faster
+// than a large one (BM_ContactKernel N = 1000 against 10000), and in a run
+// too if the pattern changes little from step to step. Cycling through
+// a few configurations that still fit in L2 shows how much of that is the
+// predictor. Measured (one run, 2 vCPUs shared with a sweep): frictional
+// 102 M particle-evaluations/s with one configuration, 93 with eight, against
+// 101 at N = 1000 and 60 at N = 10000 in BM_ContactKernel: the predictor
+// is a small part of the gap, the rest is the data (1.2 MB at N = 1e4)
+// leaving L2. Run:
+//   build/release/bench/rheo2d_bench --benchmark_filter=ContactKernelCycling
+template <class Law>
+void BM_ContactKernelCycling(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int configs = static_cast<int>(state.range(1));
+  Replica r(dense_shear_scene(n, 0.4), 42);  // its own replica: the cached cells stay as they are
+  r.prepare();
+  r.shear_to(0.2);
+  std::vector<PairSystem> systems;
+  for (int c = 0; c < configs; ++c) {
+    systems.push_back(system_from(r.state(), n));
+    r.step(500);
+  }
+  ContactSpec spec = r.scene().contact;
+  spec.friction = Law::needs_history ? 0.4 : 0.0;
+  const Law law = std::get<Law>(select_contact_law(spec, 1.0, r.time_step()));
+  std::size_t c = 0;
+  for (auto _ : state) {
+    PairSystem& sys = systems[c];
+    c = (c + 1) % systems.size();
+    sys.zero_forces();
+    sys.add_contact_forces(law);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_ContactKernelCycling<FrictionalDiscs>)
+    ->Args({1000, 1})->Args({1000, 2})->Args({1000, 4})->Args({1000, 8})
+    ->ArgNames({"N", "configs"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ContactKernelCycling<FrictionlessDiscs>)
+    ->Args({1000, 1})->Args({1000, 2})->Args({1000, 4})->Args({1000, 8})
+    ->ArgNames({"N", "configs"})->Unit(benchmark::kMicrosecond);
 
 void BM_ListBuild(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
