@@ -4,6 +4,7 @@
 //       --benchmark_out=bench-step.json --benchmark_out_format=json
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <map>
 #include <memory>
 
@@ -44,10 +45,14 @@ void steady_shear_step(benchmark::State& state, CellKind kind) {
     r->shear_to(2.0);
   }
   const std::int64_t chunk = 100;
+  const auto builds0 = r->counters().list_builds;
+  const auto steps0 = r->counters().steps;
   for (auto _ : state) r->step(chunk);
   state.SetItemsProcessed(state.iterations() * chunk * n);
   state.counters["particle_steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations() * chunk * n), benchmark::Counter::kIsRate);
+  state.counters["steps_per_rebuild"] = static_cast<double>(r->counters().steps - steps0) /
+                                        std::max<std::int64_t>(1, r->counters().list_builds - builds0);
 }
 void BM_ShearStepSteady(benchmark::State& state) { steady_shear_step(state, CellKind::granular); }
 void BM_EllipseShearStepSteady(benchmark::State& state) { steady_shear_step(state, CellKind::ellipses); }

@@ -157,8 +157,9 @@ struct EllipseScratch {
 // Three passes. The first runs over the list and keeps the pairs whose
 // bounding circles overlap and whose cached lambda does not prove them apart
 // (pw_apart_at: no Newton step, no division; in the benchmark cell it rejects
-// 2.6 of the 4.2 pairs per particle whose bounding circles overlap, and every
-// candidate it keeps touches). The second solves those and places their
+// 0.84 of the 2.49 listed pairs per particle whose bounding circles overlap,
+// and every candidate it keeps touches; with the bounding-circle list of
+// before the oriented one (neighbors/verlet_list.hpp) it was 2.6 of 4.2). The second solves those and places their
 // contacts, two at a time in SSE2 lanes, back to back: their dependency
 // chains (a division, then square roots and divisions) overlap instead of
 // each waiting behind the branches of the list pairs between them. The third
@@ -166,7 +167,8 @@ struct EllipseScratch {
 // of 2 (N = 1000, alpha = 3, bench/bench_ellipse_contact.cpp
 // BM_EllipseForceKernel, ns per particle): one loop 123, the three passes
 // 108, with the second in lanes 88 (of which the list and bounding circles
-// 20, the test at the cached lambda 18, the second pass 32, the law 15);
+// 20, the test at the cached lambda 18, the second pass 32, the law 15;
+// the oriented list then brought it to 75);
 // splitting the first pass in two (bounding circles branch-free, then the
 // test in lanes) was slower.
 template <class Law, class Observer = NoContactObserver>

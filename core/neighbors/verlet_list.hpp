@@ -12,6 +12,38 @@
 // so no contact can be missed while 2 d_max + |dg| (2 r_max + skin) <= skin
 // (with a reach, the pair cutoff r_i + r_j + reach takes the place of contact,
 // and the affine term is |dg| (2 r_max + reach + skin)).
+//
+// Ellipses (p.ellipses, reach 0): an ORIENTED list. Among the pairs whose
+// bounding circles (radius a = p.radius) are within the skin, a pair is
+// listed only if the two ellipses, each grown to contain its Minkowski sum
+// with a disc of radius t = skin/2 (grown_ellipse_axes below), overlap, as
+// decided by the Perram-Wertheim contact function of the grown pair (some
+// lambda with F(lambda) >= 1 proves them apart). An unlisted pair is then at
+// a distance (closest points) delta >= skin at the build.
+// Rebuild test. Relative to the affine flow each body moves as a rigid body:
+// its centre by the non-affine displacement d_i, and it turns about its
+// centre by dtheta_i (the affine flow translates a body with its centre; it
+// does not turn or deform it: the turning is all in theta). Compare the
+// body now with the build's body carried along affinely without turning
+// (translated by its centre's affine shift dg (y_ref - y_bottom) x_hat).
+// Their Hausdorff distance is at most
+//   D_i = |d_i| + (a_i - b_i) min(|dtheta_i|, 1),
+// because the Hausdorff distance of two convex bodies is the largest
+// difference of their support functions, and the support function of an
+// ellipse, h(phi)^2 = a^2 cos^2 phi + b^2 sin^2 phi (phi from the major axis),
+// has |h'| = (a^2 - b^2) |sin phi cos phi| / h <= a - b (that inequality is
+// (a cos^2 phi - b sin^2 phi)^2 >= 0), and lies in [b, a]. (This is tighter
+// than the pointwise bound |d_i| + 2 a_i |sin(dtheta_i / 2)| on the motion of
+// each material point, and zero for a turning disc.) The two carried bodies
+// differ from the build's pair by the relative affine translation
+// dg (y_i - y_j) x_hat, of length <= |dg| |r_ij| <= |dg| (delta + a_i + a_j)
+// (closest points within a_i, a_j of the centres), so an unlisted pair has
+// distance >= delta (1 - |dg|) - |dg| (a_i + a_j) - D_i - D_j
+//          >= skin - |dg| (2 r_max + skin) - 2 D_max,
+// the disc criterion with D_max in place of d_max and the same affine term
+// (r_max the largest semi-major axis). `consumed` (growing radii) adds to the
+// affine term as for discs: growing by a factor 1 + e moves the support
+// function out by e h <= e a, within the consumed skin.
 #include <cstddef>
 
 #include "box.hpp"
@@ -37,13 +69,28 @@ class VerletList {
   double skin() const { return skin_; }
   double reach() const { return reach_; }
   double max_radius() const { return r_max_; }
+  // Whether the last build made the oriented ellipse list (above).
+  bool oriented() const { return oriented_; }
 
  private:
+  template <bool Oriented>
+  void build_pairs(const ParticleStore& p, const Box& box);
+
   double skin_, reach_ = 0, r_max_ = 0, strain_ref_ = 0, y_bottom_ = 0;
+  bool oriented_ = false;
   CellList cells_;
   PairList list_;
   aligned_vector<double> x_ref_, y_ref_;
+  aligned_vector<double> theta_ref_;  // oriented list only
 };
+
+// Semi-axes (A, B) of an ellipse coaxial with the ellipse of semi-axes (a, b)
+// that contains its Minkowski sum with a disc of radius t (a == b: the disc
+// of radius a + t, exactly).
+struct GrownAxes {
+  double a, b;
+};
+GrownAxes grown_ellipse_axes(double a, double b, double t);
 
 // Every pair within r_i + r_j + skin by checking all pairs: the test reference
 // (for a list with a reach, pass reach + skin).
