@@ -30,10 +30,12 @@ weighted by the Gamma_S2 errors) and drawn on log axes.
 Printed: per point S2 and the mean angle at the first and last sample, the
 fitted Gamma_S2 with its error (or why the fit did not converge), and the
 checks of PHYSICS.md's expectation: frictional ellipses relax from both
-preparations to one state (their fitted S2_inf, phi_inf agree within the
+preparations to one state (their last-period means agree within 3 combined
+errors: met by the end of the run; their fitted S2_inf, phi_inf agree within the
 combined errors, 3 sigma; a fit parameter's error is the larger of its
 covariance and bootstrap errors), frictionless ones stay arrested (S2 over
-the last period within 3 standard errors of the first). No relaxation was
+the last period within 3 standard errors of the first; with one replica the
+error of a period's mean is the spread of its samples). No relaxation was
 seen where the fit did not converge, puts Gamma_S2 beyond the run, or S2 did
 not change from the first to the last period: drawn as arrows at the run's
 length in the Gamma_S2 panel.
@@ -127,9 +129,28 @@ def period_means(r, key):
             continue
         err = e[ok][np.isfinite(e[ok])]
         # samples within a period are correlated: the period mean is as
-        # uncertain as a typical sample, not sqrt(n) better
-        out.append((float(np.mean(x[ok])), float(np.median(err)) if err.size else math.nan))
+        # uncertain as a typical sample, not sqrt(n) better. One replica has
+        # no ensemble error: then the samples' own spread over the period.
+        spread = float(np.std(x[ok])) if ok.sum() > 1 else math.nan
+        out.append((float(np.mean(x[ok])), float(np.median(err)) if err.size else spread))
     return out
+
+
+def per_period(r, key):
+    """Means over consecutive periods (accumulated strain 4 gamma_0 each) at
+    the periods' mid strains, with the mean ensemble stderr of their samples."""
+    G, x, e = r["G"], r[key], r[key + "_err"]
+    period = 4 * r["amplitude"] if r["amplitude"] > 0 else (G[-1] - G[0]) / 50
+    k = np.floor((G - G[0]) / period).astype(int)
+    mids, means, errs = [], [], []
+    for p in np.unique(k):
+        m = (k == p) & np.isfinite(x)
+        if m.sum() == 0:
+            continue
+        mids.append(G[0] + (p + 0.5) * period)
+        means.append(np.mean(x[m]))
+        errs.append(np.nanmean(e[m]) if np.isfinite(e[m]).any() else np.nan)
+    return np.array(mids), np.array(means), np.array(errs)
 
 
 def changed(r, key):
@@ -163,6 +184,11 @@ def checks(points):
         if mu_p > 0 and {"random", "presheared"} <= preps.keys():
             a, b = preps["random"], preps["presheared"]
             for key in ("s2", "phi"):
+                (_, _), (la, dla) = period_means(a, key)
+                (_, _), (lb, dlb) = period_means(b, key)
+                sig = math.hypot(dla, dlb)
+                lines.append(f"mu_p = {mu_p:g}: {key} over the last period: random {la:.4f} ± {dla:.4f}, presheared "
+                             f"{lb:.4f} ± {dlb:.4f}: {'met' if abs(la - lb) <= 3 * sig else 'NOT met'}")
                 fa, fb = a["fit_" + key], b["fit_" + key]
                 if not (fa["converged"] and fb["converged"]):
                     bad = fa if not fa["converged"] else fb
@@ -240,8 +266,10 @@ def main(argv=None):
             note = ""
         elif not fit["converged"]:
             note = f"no relaxation within the run: {fit['message']}"
-        else:
+        elif not changed(r, "s2")[1]:
             note = "no relaxation within the run (S2 unchanged from the first to the last period)"
+        else:
+            note = f"relaxing, but Gamma_S2 is beyond the run's accumulated strain {r['G'][-1]:.3g}"
         print(f"{r['point']:5d} {r['mu_p']:5.2f} {r['prep']:>11} {s0:8.3f} {s1:8.3f} {a0:10.1f} {a1:9.1f} "
               f"{gs} {si}  {note}")
     for line in checks(points):
@@ -253,16 +281,19 @@ def main(argv=None):
         for r in points:
             c, ls = colour[r["mu_p"]], STYLE.get(r["prep"], ":")
             G, y, e = r["G"], r[key], r[key + "_err"]
-            ax.plot(G, y, ls, color=c, lw=1.2, label=rf"$\mu_p = {r['mu_p']:g}$, {r['prep']}")
-            if np.isfinite(e).any():
-                ax.fill_between(G, y - e, y + e, color=c, alpha=0.15, lw=0)
+            ax.plot(G, y, "-", color=c, lw=0.4, alpha=0.25)  # every sample: the oscillation within periods
+            Gp, yp, ep = per_period(r, key)
+            ax.plot(Gp, yp, ls, color=c, lw=1.4, label=rf"$\mu_p = {r['mu_p']:g}$, {r['prep']}")
+            if np.isfinite(ep).any():
+                ax.fill_between(Gp, yp - ep, yp + ep, color=c, alpha=0.2, lw=0)
             fit = r["fit_" + key]
             if fit["converged"]:
                 ax.plot(G, relax(fit, G), ":", color="k", lw=0.8)
         ax.set_xlabel(r"accumulated strain $\Gamma$")
         ax.set_ylabel(label)
     axes[0, 0].legend(fontsize=7, loc="best")
-    axes[0, 0].set_title("dotted: relaxation fits", fontsize=8, loc="right")
+    axes[0, 0].set_title("lines: period means (band: ensemble stderr); faint: samples; dotted: fits",
+                         fontsize=7, loc="right")
 
     ax = axes[0, 2]
     for r in points:
