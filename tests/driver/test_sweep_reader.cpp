@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -750,6 +751,42 @@ TEST(SweepReader, QuickstartSweepReadsAndFitsItsTimeBudget) {
   EXPECT_GT(estimate_2cores, 45);
   EXPECT_LT(estimate_2cores, 130);
   EXPECT_LT(longest / rate, estimate_2cores);
+}
+
+}  // namespace
+}  // namespace rheo2d
+
+namespace rheo2d {
+namespace {
+
+// Every shipped case file reads and validates: a case is what users start
+// from, so a key renamed or a range tightened must not leave one broken.
+// Sweeps (a [sweep] table) are read as sweeps (their base scene and every
+// point validated), the rest as scenes.
+TEST(ShippedCases, EveryCaseFileReadsAndValidates) {
+  namespace fs = std::filesystem;
+  int scenes = 0, sweeps = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(fs::path(RHEO2D_SOURCE_DIR) / "cases")) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".toml") continue;
+    const std::string path = entry.path().string();
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const bool is_sweep = text.find("\n[sweep]") != std::string::npos || text.rfind("[sweep]", 0) == 0;
+    try {
+      if (is_sweep) {
+        const Sweep s = read_sweep_file(path);
+        EXPECT_FALSE(s.tasks.empty()) << path;
+        ++sweeps;
+      } else {
+        read_scene_file(path);
+        ++scenes;
+      }
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << path << ": " << e.what();
+    }
+  }
+  EXPECT_GE(sweeps, 4);  // quickstart, mu_of_j, oscillatory, the ellipse arrest sweeps
+  EXPECT_GE(scenes, 4);
 }
 
 }  // namespace
