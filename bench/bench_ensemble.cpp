@@ -1,6 +1,13 @@
-// Ensemble throughput: K independent replicas (1000 frictional discs each,
-// already prepared) stepped as scheduler tasks on 1 and 2 threads. The ratio
-// of the two rates is the sweep's scaling. Run:
+// Ensemble throughput: K = 8 independent replicas (1000 frictional discs
+// each, already prepared) stepped as scheduler tasks on 1 and 2 threads. The
+// ratio of the two rates is the sweep's scaling. Replicas of different seeds
+// cost different amounts (their contacts and rebuilds differ), so with as
+// many replicas as threads the ratio measured the slowest replica's share,
+// not the scaling: with 2 replicas it read 1.58x on a quiet machine where two
+// processes each ran the kernel at full speed; a sweep has many tasks per
+// thread, as here. Measured (quiet machine, medians of 3): 60.4 and 111.0 M
+// particle-steps/s, 1.84x; with 8 copies of one seed (no imbalance) 1.87x.
+// Run:
 //   build/release/bench/rheo2d_bench --benchmark_filter=Ensemble
 #include <benchmark/benchmark.h>
 
@@ -14,8 +21,8 @@ namespace {
 
 void BM_EnsembleSteps(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
-  const int replicas = 2, n = 1000;
-  const std::int64_t steps = 10000;
+  const int replicas = 8, n = 1000;
+  const std::int64_t steps = 2500;
   // Copies of one prepared cell: each task steps its own replica.
   std::vector<std::unique_ptr<Replica>> cells;
   for (int k = 0; k < replicas; ++k) {
