@@ -4,7 +4,6 @@
 //   build/release/bench/rheo2d_bench --benchmark_filter='Contact|ListBuild'
 #include <benchmark/benchmark.h>
 
-#include <numbers>
 #include <vector>
 
 #include "contact/contact_law.hpp"
@@ -15,38 +14,11 @@
 namespace rheo2d::bench {
 namespace {
 
-// A PairSystem holding a prepared cell's particles (walls included, as fixed
-// particles), so the kernel sees the real dense contact network.
-PairSystem system_from(const ParticleState& s, std::size_t n_flowing) {
-  PairSystem sys;
-  sys.box = Box(s.box_x);
-  sys.reorder_every = 1;
-  auto& p = sys.p;
-  p.resize(s.id.size());
-  p.n_flowing = n_flowing;
-  for (std::size_t i = 0; i < s.id.size(); ++i) {
-    p.x[i] = s.x[i];
-    p.y[i] = s.y[i];
-    p.vx[i] = s.vx[i];
-    p.vy[i] = s.vy[i];
-    p.omega[i] = s.omega[i];
-    p.radius[i] = s.radius[i];
-    p.mass[i] = std::numbers::pi * s.radius[i] * s.radius[i];
-    const bool flowing = s.group[i] == 0;
-    p.inv_mass[i] = flowing ? 1.0 / p.mass[i] : 0.0;
-    p.inv_inertia[i] = flowing ? 2.0 / (p.mass[i] * s.radius[i] * s.radius[i]) : 0.0;
-    p.id[i] = s.id[i];
-    p.species[i] = s.species[i];
-  }
-  sys.rebuild(0.0, 0.0, true);
-  return sys;
-}
-
 template <class Law>
 void BM_ContactKernel(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   Replica& r = prepared_cell(n, 0.4);
-  PairSystem sys = system_from(r.state(), n);
+  PairSystem sys = system_from(r);
   ContactSpec spec = r.scene().contact;
   spec.friction = Law::needs_history ? 0.4 : 0.0;
   const Law law = std::get<Law>(select_contact_law(spec, 1.0, r.time_step()));
@@ -83,7 +55,7 @@ void BM_ContactKernelCycling(benchmark::State& state) {
   r.shear_to(0.2);
   std::vector<PairSystem> systems;
   for (int c = 0; c < configs; ++c) {
-    systems.push_back(system_from(r.state(), n));
+    systems.push_back(system_from(r));
     r.step(500);
   }
   ContactSpec spec = r.scene().contact;
@@ -109,7 +81,7 @@ BENCHMARK(BM_ContactKernelCycling<FrictionlessDiscs>)
 void BM_ListBuild(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   Replica& r = prepared_cell(n, 0.4);
-  PairSystem sys = system_from(r.state(), n);
+  PairSystem sys = system_from(r);
   sys.reorder_every = 0;
   for (auto _ : state) {
     sys.rebuild(0.0, 0.0, true);

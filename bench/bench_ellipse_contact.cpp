@@ -174,40 +174,6 @@ void BM_DiscContactSameCentres(benchmark::State& state) {
 }
 BENCHMARK(BM_DiscContactSameCentres)->Unit(benchmark::kMicrosecond);
 
-// A PairSystem holding a prepared cell's particles (walls as fixed
-// particles), its list built with the scene's skin.
-PairSystem system_from(const Replica& r) {
-  const ParticleState s = r.state();
-  const std::size_t n_flowing = static_cast<std::size_t>(r.scene().cell.n_particles);
-  PairSystem sys;
-  sys.box = Box(s.box_x);
-  sys.list = VerletList(r.scene().integration.skin);
-  sys.reorder_every = 1;
-  auto& p = sys.p;
-  p.resize(s.id.size());
-  p.n_flowing = n_flowing;
-  p.ellipses = !s.minor_radius.empty();
-  for (std::size_t i = 0; i < s.id.size(); ++i) {
-    p.x[i] = s.x[i];
-    p.y[i] = s.y[i];
-    p.vx[i] = s.vx[i];
-    p.vy[i] = s.vy[i];
-    p.theta[i] = s.theta[i];
-    p.omega[i] = s.omega[i];
-    p.radius[i] = s.radius[i];
-    p.minor[i] = p.ellipses ? s.minor_radius[i] : s.radius[i];
-    p.mass[i] = std::numbers::pi * p.radius[i] * p.minor[i];
-    const bool flowing = s.group[i] == 0;
-    p.inv_mass[i] = flowing ? 1.0 / p.mass[i] : 0.0;
-    const double a2b2 = p.radius[i] * p.radius[i] + p.minor[i] * p.minor[i];
-    p.inv_inertia[i] = flowing ? 4.0 / (p.mass[i] * a2b2) : 0.0;
-    p.id[i] = s.id[i];
-    p.species[i] = s.species[i];
-  }
-  sys.rebuild(0.0, 0.0, true);
-  return sys;
-}
-
 // The pairs each stage of the ellipse loop sees, with the positions and the
 // lambda cache the kernel bench below uses (from the other position set).
 struct StageCounts {
