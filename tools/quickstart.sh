@@ -8,6 +8,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 out=${OUT:-$PWD}
+mkdir -p "$out"
 "$here/tools/setup.sh"
 cmake -S "$here" -B "$here/build/release" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$here/build/release" -j"$(nproc)" --target rheo2d
