@@ -16,18 +16,7 @@ namespace {
 
 using test::kPi;
 
-// Ellipse of density 1: m = pi a b, I = m (a^2 + b^2) / 4.
-void set_ellipse(ParticleStore& p, std::size_t i, double x, double y, double a, double b, double theta) {
-  p.x[i] = x;
-  p.y[i] = y;
-  p.radius[i] = a;
-  p.minor[i] = b;
-  p.theta[i] = theta;
-  p.mass[i] = kPi * a * b;
-  p.inv_mass[i] = 1.0 / p.mass[i];
-  p.inv_inertia[i] = 4.0 / (p.mass[i] * (a * a + b * b));
-  p.id[i] = static_cast<std::uint32_t>(i);
-}
+using test::set_ellipse;
 
 // nx x ny ellipses of aspect ratio alpha and equal-area diameter ~1 (flat
 // polydispersity `poly`) on a lattice of spacing `spacing` in units of the

@@ -40,18 +40,7 @@ struct EllipseCloudSpec {
   std::uint64_t seed = 1;
 };
 
-// Ellipse of density 1: m = pi a b, I = m (a^2 + b^2) / 4.
-void set_ellipse(ParticleStore& p, std::size_t i, double x, double y, double a, double b, double theta, bool wall) {
-  p.x[i] = x;
-  p.y[i] = y;
-  p.radius[i] = a;
-  p.minor[i] = b;
-  p.theta[i] = theta;
-  p.mass[i] = kPi * a * b;
-  p.inv_mass[i] = wall ? 0.0 : 1.0 / p.mass[i];
-  p.inv_inertia[i] = wall ? 0.0 : 4.0 / (p.mass[i] * (a * a + b * b));
-  p.id[i] = static_cast<std::uint32_t>(i);
-}
+using test::set_ellipse;
 
 // Flowing ellipses at uniform random positions and orientations (overlaps
 // allowed: the list does not care), the box about 3.5 cells of the largest

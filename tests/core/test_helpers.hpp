@@ -295,4 +295,19 @@ inline double lightest_mass(const ParticleStore& p) {
   return m;
 }
 
+// Ellipse i of density 1: m = pi a b, I = m (a^2 + b^2) / 4; a wall particle
+// (wall = true) is fixed: inverse mass and inertia 0. id = i.
+inline void set_ellipse(ParticleStore& p, std::size_t i, double x, double y, double a, double b, double theta,
+                        bool wall = false) {
+  p.x[i] = x;
+  p.y[i] = y;
+  p.radius[i] = a;
+  p.minor[i] = b;
+  p.theta[i] = theta;
+  p.mass[i] = kPi * a * b;
+  p.inv_mass[i] = wall ? 0.0 : 1.0 / p.mass[i];
+  p.inv_inertia[i] = wall ? 0.0 : 4.0 / (p.mass[i] * (a * a + b * b));
+  p.id[i] = static_cast<std::uint32_t>(i);
+}
+
 }  // namespace rheo2d::test
