@@ -10,6 +10,8 @@
 #include <cmath>
 #include <limits>
 
+#include "lanes.hpp"
+
 namespace rheo2d {
 
 struct Box {
@@ -57,6 +59,18 @@ struct Box {
     }
     dx = nearest(dx);
     return k;
+  }
+  // minimum_image without branches, for T = double or Lanes (the pair
+  // kernels): returns the image's x velocity relative to j, k image_velocity.
+  // Selects, not arithmetic on k: with walls L_y is infinite.
+  template <class T>
+  T nearest_image(T& dx, T& dy) const {
+    const LaneBool<T> above = dy > half_ly, below = dy < -half_ly;
+    dx = lane_select(above, dx - offset, lane_select(below, dx + offset, dx));
+    dy = lane_select(above, dy - ly, lane_select(below, dy + ly, dy));
+    dx = lane_select(dx > half_lx, dx - lx, lane_select(dx < -half_lx, dx + lx, dx));
+    return lane_select(above, lane_broadcast<T>(image_velocity),
+                       lane_select(below, lane_broadcast<T>(-image_velocity), T{}));
   }
   // A particle that moved back into the box: x into [0, L_x); with
   // Lees–Edwards, leaving through the top (bottom) it re-enters at the bottom

@@ -145,9 +145,8 @@
 #include <cstdint>
 
 #include <Eigen/Core>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+
+#include "lanes.hpp"
 
 namespace rheo2d {
 
@@ -327,35 +326,6 @@ inline EllipseShape ellipse_shape(double a, double b, double theta) {
   ellipse_shapes(1, &a, &b, &theta, &e);
   return e;
 }
-
-// Two doubles in one register (GCC/Clang vector extensions; SSE2 on x86-64,
-// element-wise elsewhere), and what the templates below need of them.
-using Lanes = double __attribute__((vector_size(16)));
-using LaneMask = decltype(Lanes{} < Lanes{});  // all bits set where true
-using LaneInt = decltype(LaneMask{}[0] + 0);    // its 64-bit element
-
-inline double lane_sqrt(double x) { return std::sqrt(x); }
-inline Lanes lane_sqrt(Lanes x) {
-#if defined(__SSE2__)
-  return std::bit_cast<Lanes>(_mm_sqrt_pd(std::bit_cast<__m128d>(x)));
-#else
-  return Lanes{std::sqrt(x[0]), std::sqrt(x[1])};
-#endif
-}
-inline double lane_abs(double x) { return std::abs(x); }
-inline Lanes lane_abs(Lanes x) {
-  constexpr LaneInt all_but_sign = static_cast<LaneInt>(~0ull >> 1);
-  const LaneMask magnitude = {all_but_sign, all_but_sign};
-  return std::bit_cast<Lanes>(std::bit_cast<LaneMask>(x) & magnitude);
-}
-inline bool lane_not(bool m) { return !m; }
-inline LaneMask lane_not(LaneMask m) { return ~m; }
-inline double lane_select(bool m, double a, double b) { return m ? a : b; }
-inline Lanes lane_select(LaneMask m, Lanes a, Lanes b) {
-  return std::bit_cast<Lanes>((std::bit_cast<LaneMask>(a) & m) | (std::bit_cast<LaneMask>(b) & ~m));
-}
-template <class T>
-using LaneBool = decltype(T{} < T{});
 
 // The lambda-independent coefficients of N(lambda) and D(lambda) for one pair.
 template <class T>

@@ -6,10 +6,8 @@
 // -ln e / sqrt(pi^2 + ln^2 e); either way a binary collision restitutes e
 // (up to the integrator's O(dt) dashpot error; undamped collision time
 // t_c = pi sqrt(m_ij/k_n)).
-#include <algorithm>
-#include <cmath>
-
 #include "contact/contact_geometry.hpp"
+#include "lanes.hpp"
 
 namespace rheo2d {
 
@@ -18,9 +16,10 @@ struct NormalSpringDashpot {
   double two_beta_sqrt_kn = 0;  // 2 beta sqrt(k_n): zeta_n = this * sqrt(m_ij)
   bool clamp = true;            // f_n >= 0 (no dashpot attraction)
 
-  double force(const ContactKinematics& c) const {
-    const double f = kn * c.overlap - two_beta_sqrt_kn * c.sqrt_m_eff * c.un;
-    return clamp ? std::max(f, 0.0) : f;
+  template <class T>
+  T force(const ContactKinematicsT<T>& c) const {
+    const T f = kn * c.overlap - two_beta_sqrt_kn * c.sqrt_m_eff * c.un;
+    return clamp ? lane_select(f < 0.0, T{}, f) : f;  // = std::max(f, 0.0)
   }
 };
 

@@ -5,10 +5,12 @@
 // centre along the normal.
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "box.hpp"
 #include "contact/contact_history.hpp"
 #include "contact/contact_geometry.hpp"
+#include "lanes.hpp"
 #include "neighbors/pair_list.hpp"
 #include "particles.hpp"
 
@@ -22,33 +24,49 @@ struct NoContactObserver {
 
 // The contact law applied to one touching pair whose normal and overlap are
 // set in c: the relative velocity (ux, uy) at the contact point completes the
-// kinematics, then normal force, tangential spring (history slot k, if the law
-// keeps one) and the total force on i. Shared by the disc and ellipse loops.
-template <class Law>
-inline void contact_force(const Law& law, ContactKinematics& c, double ux, double uy, double inv_mass_sum,
-                          PairHistory& history, std::uint32_t k, double& Fx, double& Fy) {
+// kinematics, then normal force, tangential spring (if the law keeps one)
+// and the total force on i. Shared by the disc and ellipse loops.
+template <class Law, class T>
+[[gnu::always_inline]] inline void contact_force(const Law& law, ContactKinematicsT<T>& c, T ux, T uy, T inv_mass_sum,
+                                                 T& spring, T& Fx, T& Fy) {
   c.un = ux * c.nx + uy * c.ny;
   c.ut = uy * c.nx - ux * c.ny;  // t = (-n_y, n_x)
-  c.sqrt_m_eff = std::sqrt(1.0 / inv_mass_sum);
-  const double fn = law.normal.force(c);
-  double ft;
-  if constexpr (Law::needs_history) {
-    ft = law.tangential.force(c, fn, history.spring[k]);
-  } else {
-    double none = 0;
-    ft = law.tangential.force(c, fn, none);
-  }
+  c.sqrt_m_eff = lane_sqrt(1.0 / inv_mass_sum);
+  const T fn = law.normal.force(c);
+  const T ft = law.tangential.force(c, fn, spring);
   Fx = fn * c.nx - ft * c.ny;
   Fy = fn * c.ny + ft * c.nx;
 }
+// ... with the spring in history slot k (none for a law without history).
+template <class Law>
+inline void contact_force(const Law& law, ContactKinematics& c, double ux, double uy, double inv_mass_sum,
+                          PairHistory& history, std::uint32_t k, double& Fx, double& Fy) {
+  double none = 0;
+  double& spring = Law::needs_history ? history.spring[k] : none;
+  contact_force(law, c, ux, uy, inv_mass_sum, spring, Fx, Fy);
+}
 
-// Adds contact forces and torques into p.fx, p.fy, p.torque (not zeroed here).
-template <class Law, class Observer = NoContactObserver>
-void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
-                     const Law& law, Observer&& observe = {}) {
-  const std::size_t n = list.offset.size() - 1;
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
+// The touching pairs of a stretch of the list, gathered by the disc loop's
+// first stage for the next: slot t holds pair (i[t], j[t]) of list slot k[t],
+// its separation from the nearest image, the image's x velocity and the
+// spring. Small enough to stay in L1; one lives on the stack per call.
+struct DiscContactBatch {
+  static constexpr int capacity = 128;
+  static constexpr int padded = capacity + 1;  // room for a copy that makes the count even
+  alignas(16) double dx[padded], dy[padded], rsum[padded], r2[padded], image_vx[padded], spring[padded];
+  alignas(16) double Fx[padded], Fy[padded], torque_i[padded], torque_j[padded];
+  std::uint32_t i[padded], j[padded], k[padded];
+};
+
+// The law on the batch's m touching pairs, two at a time (an odd count
+// computes a copy of the last pair in the spare lane and discards it), then
+// the forces onto both particles, the springs back into their slots and the
+// observer. Every pair of the batch is independent: no branch on the data,
+// and the long chain of each (sqrt, division, normal force, the Coulomb cap)
+// overlaps with the others'.
+template <class Law, class Observer>
+void apply_disc_batch(DiscContactBatch& b, int m, ParticleStore& p, double* __restrict spring, const Law& law,
+                      Observer& observe) {
   const double* __restrict vx = p.vx.data();
   const double* __restrict vy = p.vy.data();
   const double* __restrict om = p.omega.data();
@@ -57,49 +75,107 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
   double* __restrict fx = p.fx.data();
   double* __restrict fy = p.fy.data();
   double* __restrict tq = p.torque.data();
-  const std::uint32_t* __restrict nb = list.neighbor.data();
+  if (m & 1) {
+    b.i[m] = b.i[m - 1];
+    b.j[m] = b.j[m - 1];
+    b.dx[m] = b.dx[m - 1];
+    b.dy[m] = b.dy[m - 1];
+    b.rsum[m] = b.rsum[m - 1];
+    b.r2[m] = b.r2[m - 1];
+    b.image_vx[m] = b.image_vx[m - 1];
+    b.spring[m] = b.spring[m - 1];
+  }
+  auto lanes = [](const double* a) { return Lanes{a[0], a[1]}; };
+  auto store = [](double* a, Lanes v) {
+    a[0] = v[0];
+    a[1] = v[1];
+  };
+  for (int t = 0; t < m; t += 2) {
+    const std::uint32_t i0 = b.i[t], i1 = b.i[t + 1], j0 = b.j[t], j1 = b.j[t + 1];
+    const Lanes r = lane_sqrt(lanes(b.r2 + t)), inv_r = 1.0 / r;
+    ContactKinematicsT<Lanes> c;
+    c.nx = lanes(b.dx + t) * inv_r;
+    c.ny = lanes(b.dy + t) * inv_r;
+    c.overlap = lanes(b.rsum + t) - r;
+    // contact point midway through the overlap: c - x_i = -a_i n, c - x_j = a_j n
+    const Lanes ai = Lanes{rad[i0], rad[i1]} - 0.5 * c.overlap;
+    const Lanes aj = Lanes{rad[j0], rad[j1]} - 0.5 * c.overlap;
+    // u = v_i - v_j + omega_i z x (c - x_i) - omega_j z x (c - x_j), z x n = t = (-ny, nx)
+    const Lanes spin = ai * Lanes{om[i0], om[i1]} + aj * Lanes{om[j0], om[j1]};
+    const Lanes ux = Lanes{vx[i0], vx[i1]} - Lanes{vx[j0], vx[j1]} - lanes(b.image_vx + t) + spin * c.ny;
+    const Lanes uy = Lanes{vy[i0], vy[i1]} - Lanes{vy[j0], vy[j1]} - spin * c.nx;
+    Lanes sp = lanes(b.spring + t), Fx, Fy;
+    contact_force(law, c, ux, uy, Lanes{im[i0], im[i1]} + Lanes{im[j0], im[j1]}, sp, Fx, Fy);
+    // torque on i: (c - x_i) x F; on j: (c - x_j) x (-F)
+    const Lanes nxF = c.nx * Fy - c.ny * Fx;
+    store(b.Fx + t, Fx);
+    store(b.Fy + t, Fy);
+    store(b.torque_i + t, -(ai * nxF));
+    store(b.torque_j + t, -(aj * nxF));
+    store(b.spring + t, sp);
+  }
+  for (int t = 0; t < m; ++t) {
+    const std::uint32_t i = b.i[t], j = b.j[t];
+    fx[i] += b.Fx[t];
+    fy[i] += b.Fy[t];
+    tq[i] += b.torque_i[t];
+    fx[j] -= b.Fx[t];
+    fy[j] -= b.Fy[t];
+    tq[j] += b.torque_j[t];
+    if constexpr (Law::needs_history) spring[b.k[t]] = b.spring[t];
+    observe(i, j, b.dx[t], b.dy[t], b.Fx[t], b.Fy[t]);
+  }
+}
 
+// Adds contact forces and torques into p.fx, p.fy, p.torque (not zeroed
+// here). Two stages per batch: the list is filtered without a branch (every
+// listed pair's separation is computed and written to the batch; the count
+// advances only for touching ones; every slot's spring is zeroed, the
+// touching ones' written back after), then apply_disc_batch. The listed pairs
+// of a dense flow touch about half the time in no pattern a predictor can
+// learn, and a mispredicted branch there waits on the loads of j; a branch on
+// the Coulomb cap waits on the whole force. One pass with those branches ran
+// at half this speed from N = 1e4 up (BM_PeerShearStep; see bench/).
+template <class Law, class Observer = NoContactObserver>
+void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
+                     const Law& law, Observer&& observe = {}) {
+  const std::size_t n = list.offset.size() - 1;
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict rad = p.radius.data();
+  const std::uint32_t* __restrict nb = list.neighbor.data();
+  double* __restrict spring = Law::needs_history ? history.spring.data() : nullptr;
+  DiscContactBatch b;
+  int m = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = x[i], yi = y[i], ri = rad[i];
-    double fxi = 0, fyi = 0, tqi = 0;
     for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
       const std::uint32_t j = nb[k];
       double dx = xi - x[j], dy = yi - y[j];
-      const int image = box.minimum_image(dx, dy);
+      b.image_vx[m] = box.nearest_image(dx, dy);
       const double rsum = ri + rad[j];
       const double r2 = dx * dx + dy * dy;
-      if (r2 >= rsum * rsum) {
-        if constexpr (Law::needs_history) {
-          history.spring[k] = 0.0;
-        }
-        continue;
+      b.i[m] = static_cast<std::uint32_t>(i);
+      b.j[m] = j;
+      b.k[m] = k;
+      b.dx[m] = dx;
+      b.dy[m] = dy;
+      b.rsum[m] = rsum;
+      b.r2[m] = r2;
+      if constexpr (Law::needs_history) {
+        b.spring[m] = spring[k];
+        spring[k] = 0.0;
+      } else {
+        b.spring[m] = 0.0;
       }
-      const double r = std::sqrt(r2), inv_r = 1.0 / r;
-      ContactKinematics c;
-      c.nx = dx * inv_r;
-      c.ny = dy * inv_r;
-      c.overlap = rsum - r;
-      const double ai = ri - 0.5 * c.overlap, aj = rad[j] - 0.5 * c.overlap;
-      // u = v_i - v_j + omega_i z x (c - x_i) - omega_j z x (c - x_j), z x n = t = (-ny, nx)
-      const double spin = ai * om[i] + aj * om[j];
-      const double ux = vx[i] - vx[j] - image * box.image_velocity + spin * c.ny;
-      const double uy = vy[i] - vy[j] - spin * c.nx;
-      double Fx, Fy;
-      contact_force(law, c, ux, uy, im[i] + im[j], history, k, Fx, Fy);
-      // torque on i: (c - x_i) x F with c - x_i = -a_i n; on j: (c - x_j) x (-F), c - x_j = a_j n
-      const double nxF = c.nx * Fy - c.ny * Fx;
-      fxi += Fx;
-      fyi += Fy;
-      tqi -= ai * nxF;
-      fx[j] -= Fx;
-      fy[j] -= Fy;
-      tq[j] -= aj * nxF;
-      observe(static_cast<std::uint32_t>(i), j, dx, dy, Fx, Fy);
+      m += r2 < rsum * rsum;
+      if (m == DiscContactBatch::capacity) {
+        apply_disc_batch(b, m, p, spring, law, observe);
+        m = 0;
+      }
     }
-    fx[i] += fxi;
-    fy[i] += fyi;
-    tq[i] += tqi;
   }
+  if (m > 0) apply_disc_batch(b, m, p, spring, law, observe);
 }
 
 }  // namespace rheo2d

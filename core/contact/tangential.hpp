@@ -2,16 +2,18 @@
 // Tangential contact policies. Each says whether it needs per-pair history;
 // the pair loop stores none when it does not. Both return the tangential
 // force along the contact's tangent t = z x n (f_t = ft t).
-#include <cmath>
-
 #include "contact/contact_geometry.hpp"
+#include "lanes.hpp"
 
 namespace rheo2d {
 
 // mu_p = 0: no tangential force, no history.
 struct Frictionless {
   static constexpr bool needs_history = false;
-  double force(const ContactKinematics&, double, double&) const { return 0.0; }
+  template <class T>
+  T force(const ContactKinematicsT<T>&, T, T&) const {
+    return T{};
+  }
 };
 
 // Cundall-Strack spring with Coulomb cap. The spring s = integral of u_t dt;
@@ -32,14 +34,14 @@ struct CoulombSpring {
   double mu = 0.4;
   double dt = 1e-4;
 
-  double force(const ContactKinematics& c, double fn, double& spring) const {
+  template <class T>
+  T force(const ContactKinematicsT<T>& c, T fn, T& spring) const {
     spring += c.ut * dt;
-    double ft = -(kt * spring + two_beta_sqrt_kt * c.sqrt_m_eff * c.ut);
-    const double cap = mu * std::abs(fn);
-    if (std::abs(ft) > cap) {
-      ft = std::copysign(cap, ft);
-      spring = -ft / kt;
-    }
+    T ft = -(kt * spring + two_beta_sqrt_kt * c.sqrt_m_eff * c.ut);
+    const T cap = mu * lane_abs(fn);
+    const LaneBool<T> slides = lane_abs(ft) > cap;
+    ft = lane_select(slides, lane_copysign(cap, ft), ft);
+    spring = lane_select(slides, -ft / kt, spring);
     return ft;
   }
 };
