@@ -15,9 +15,9 @@ namespace rheo2d::bench {
 namespace {
 
 template <class Law>
-void BM_ContactKernel(benchmark::State& state) {
+void contact_kernel(benchmark::State& state, CellKind kind) {
   const int n = static_cast<int>(state.range(0));
-  Replica& r = prepared_cell(n, 0.4);
+  Replica& r = prepared_cell(n, 0.4, kind);
   PairSystem sys = system_from(r);
   ContactSpec spec = r.scene().contact;
   spec.friction = Law::needs_history ? 0.4 : 0.0;
@@ -30,8 +30,22 @@ void BM_ContactKernel(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
   state.counters["pairs_in_list"] = static_cast<double>(sys.list.pairs().pairs());
 }
+template <class Law>
+void BM_ContactKernel(benchmark::State& state) {
+  contact_kernel<Law>(state, CellKind::granular);
+}
 BENCHMARK(BM_ContactKernel<FrictionalDiscs>)->Arg(1000)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
+
+// The same on the LAMMPS comparison's scene (Lees–Edwards, phi = 0.83):
+// about 2/3 of its listed pairs touch, against 1/8 to 1/4 in the walled cell
+// at imposed pressure, and which ones changes fast.
+template <class Law>
+void BM_PeerContactKernel(benchmark::State& state) {
+  contact_kernel<Law>(state, CellKind::peer);
+}
+BENCHMARK(BM_PeerContactKernel<FrictionalDiscs>)->Arg(1000)->Arg(10000)->Arg(100000)->ArgName("N")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PeerContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->Arg(100000)->ArgName("N")->Unit(benchmark::kMicrosecond);
 
 // The kernel over `configs` configurations of one N = 1000 cell taken 500
 // steps apart, one per iteration in turn. With one configuration the branch

@@ -95,7 +95,8 @@ inline PairSystem system_from(const Replica& r) {
   const ParticleState s = r.state();
   const std::size_t n_flowing = static_cast<std::size_t>(r.scene().cell.n_particles);
   PairSystem sys;
-  sys.box = Box(s.box_x);
+  sys.box = s.lees_edwards ? Box::lees_edwards(s.box_x, s.y_top - s.y_bottom) : Box(s.box_x);
+  sys.box.offset = s.lees_edwards_offset;
   sys.list = VerletList(r.scene().integration.skin);
   sys.reorder_every = 1;
   auto& p = sys.p;

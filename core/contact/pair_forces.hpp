@@ -63,9 +63,10 @@ struct DiscContactBatch {
 // the forces onto both particles, the springs back into their slots and the
 // observer. Every pair of the batch is independent: no branch on the data,
 // and the long chain of each (sqrt, division, normal force, the Coulomb cap)
-// overlaps with the others'.
+// overlaps with the others'. Not inlined into the filter loop: the two
+// loops then get their registers to themselves (measured ~5 % faster).
 template <class Law, class Observer>
-void apply_disc_batch(DiscContactBatch& b, int m, ParticleStore& p, double* __restrict spring, const Law& law,
+[[gnu::noinline]] void apply_disc_batch(DiscContactBatch& b, int m, ParticleStore& p, double* __restrict spring, const Law& law,
                       Observer& observe) {
   const double* __restrict vx = p.vx.data();
   const double* __restrict vy = p.vy.data();

@@ -41,7 +41,7 @@ struct CoulombSpring {
     const T cap = mu * lane_abs(fn);
     const LaneBool<T> slides = lane_abs(ft) > cap;
     ft = lane_select(slides, lane_copysign(cap, ft), ft);
-    spring = lane_select(slides, -ft / kt, spring);
+    spring = lane_select(slides, -ft * (1.0 / kt), spring);  // a product: off the chain of the cap
     return ft;
   }
 };
