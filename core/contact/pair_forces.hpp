@@ -84,7 +84,7 @@ template <class Law, class Observer>
     b.rsum[m] = b.rsum[m - 1];
     b.r2[m] = b.r2[m - 1];
     b.image_vx[m] = b.image_vx[m - 1];
-    b.spring[m] = b.spring[m - 1];
+    if constexpr (Law::needs_history) b.spring[m] = b.spring[m - 1];
   }
   auto lanes = [](const double* a) { return Lanes{a[0], a[1]}; };
   auto store = [](double* a, Lanes v) {
@@ -105,7 +105,7 @@ template <class Law, class Observer>
     const Lanes spin = ai * Lanes{om[i0], om[i1]} + aj * Lanes{om[j0], om[j1]};
     const Lanes ux = Lanes{vx[i0], vx[i1]} - Lanes{vx[j0], vx[j1]} - lanes(b.image_vx + t) + spin * c.ny;
     const Lanes uy = Lanes{vy[i0], vy[i1]} - Lanes{vy[j0], vy[j1]} - spin * c.nx;
-    Lanes sp = lanes(b.spring + t), Fx, Fy;
+    Lanes sp = Law::needs_history ? lanes(b.spring + t) : Lanes{}, Fx, Fy;
     contact_force(law, c, ux, uy, Lanes{im[i0], im[i1]} + Lanes{im[j0], im[j1]}, sp, Fx, Fy);
     // torque on i: (c - x_i) x F; on j: (c - x_j) x (-F)
     const Lanes nxF = c.nx * Fy - c.ny * Fx;
@@ -113,7 +113,7 @@ template <class Law, class Observer>
     store(b.Fy + t, Fy);
     store(b.torque_i + t, -(ai * nxF));
     store(b.torque_j + t, -(aj * nxF));
-    store(b.spring + t, sp);
+    if constexpr (Law::needs_history) store(b.spring + t, sp);
   }
   for (int t = 0; t < m; ++t) {
     const std::uint32_t i = b.i[t], j = b.j[t];
@@ -166,8 +166,6 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
       if constexpr (Law::needs_history) {
         b.spring[m] = spring[k];
         spring[k] = 0.0;
-      } else {
-        b.spring[m] = 0.0;
       }
       m += r2 < rsum * rsum;
       if (m == DiscContactBatch::capacity) {
