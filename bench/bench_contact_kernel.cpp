@@ -54,7 +54,8 @@ BENCHMARK(BM_PeerContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->Arg(1
 // than a large one (BM_ContactKernel N = 1000 against 10000), and in a run
 // too if the pattern changes little from step to step. Cycling through
 // a few configurations that still fit in L2 shows how much of that is the
-// predictor. Measured (one run, 2 vCPUs shared with a sweep): frictional
+// predictor. Measured with the one-pass loop that branched on touching
+// (before the two-stage batch; one run, 2 vCPUs shared with a sweep): frictional
 // 102 M particle-evaluations/s with one configuration, 93 with eight, against
 // 101 at N = 1000 and 60 at N = 10000 in BM_ContactKernel: the predictor
 // is a small part of the gap, the rest is the data (1.2 MB at N = 1e4)
