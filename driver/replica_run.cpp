@@ -140,7 +140,7 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
 
   Replica replica(scene, seed);
   std::optional<std::chrono::steady_clock::time_point> shear_start;  // set once prepared
-  std::int64_t shear_from = 0;
+  std::int64_t shear_from = 0, shear_builds_from = 0;
   auto finish = [&](std::string status) {
     prov.status = std::move(status);
     result.profiles = replica.profiles();
@@ -153,6 +153,7 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     if (shear_start) {
       prov.shear_wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - *shear_start).count();
       prov.shear_particle_steps = replica.counters().particle_steps - shear_from;
+      prov.shear_list_builds = replica.counters().list_builds - shear_builds_from;
     }
   };
   try {
@@ -161,6 +162,7 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     replica.prepare();
     shear_start = std::chrono::steady_clock::now();
     shear_from = replica.counters().particle_steps;
+    shear_builds_from = replica.counters().list_builds;
     log("prepared after " + std::to_string(replica.counters().steps) + " steps; shearing (" + drive_description(scene) +
         ") to strain " + std::to_string(scene.sampling.total_strain));
     replica.shear_to(scene.sampling.total_strain, [&](const Sample& s) {

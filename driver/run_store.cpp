@@ -127,6 +127,7 @@ void write_provenance(hid_t root, const Provenance& p) {
   h5::set_attribute<std::int64_t>(g, "particle_steps", p.particle_steps);
   h5::set_attribute<double>(g, "shear_wall_time_s", p.shear_wall_time_s);
   h5::set_attribute<std::int64_t>(g, "shear_particle_steps", p.shear_particle_steps);
+  h5::set_attribute<std::int64_t>(g, "shear_list_builds", p.shear_list_builds);
   h5::write_string_dataset(g, "scene_toml", p.scene_toml);
 }
 
@@ -429,6 +430,8 @@ Provenance read_provenance(hid_t file) {
     p.shear_wall_time_s = h5::read_attribute<double>(g, "shear_wall_time_s");
     p.shear_particle_steps = h5::read_attribute<std::int64_t>(g, "shear_particle_steps");
   }
+  if (h5::has_attribute(g, "shear_list_builds"))  // (files before 0.1.0's session-5 kernel lack it)
+    p.shear_list_builds = h5::read_attribute<std::int64_t>(g, "shear_list_builds");
   p.scene_toml = h5::read_string_dataset(g, "scene_toml");
   return p;
 }

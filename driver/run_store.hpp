@@ -31,6 +31,7 @@ struct Provenance {
   // The shear alone (after preparation): the kernel's throughput on the scene.
   double shear_wall_time_s = 0;
   std::int64_t shear_particle_steps = 0;
+  std::int64_t shear_list_builds = 0;  // Verlet-list builds in the shear (rebuild interval = steps / builds)
 };
 
 struct RunResult {

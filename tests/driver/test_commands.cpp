@@ -91,6 +91,12 @@ TEST(RunCommand, SmallSceneWritesCompleteConsistentFile) {
   EXPECT_EQ(r.summary.at("samples").first, n);
   EXPECT_EQ(r.final_state.id.size(), r.final_state.x.size());
   EXPECT_GT(r.profiles.n_samples, 0);
+  // A shear to strain 1 moves the rows past each other by more than the skin:
+  // the list is rebuilt, but not every step (the test is against the affine
+  // flow, so the interval is many steps).
+  const double shear_steps = static_cast<double>(r.provenance.shear_particle_steps) / 120;
+  EXPECT_GE(r.provenance.shear_list_builds, 1);
+  EXPECT_LT(r.provenance.shear_list_builds, shear_steps / 10);
 }
 
 // SIGTERM during a run: the run stops at the next sample and writes what it

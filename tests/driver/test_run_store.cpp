@@ -67,6 +67,9 @@ RunResult make_run() {
   p.threads = 2;
   p.wall_time_s = 201.25;
   p.particle_steps = 1234567890123;
+  p.shear_wall_time_s = 150.5;
+  p.shear_particle_steps = 987654321098;
+  p.shear_list_builds = 4321;
 
   const double box_x = 40.0, y_bottom = 0.0, y_top = 41.3, rate = 0.1;
   for (int i = 0; i < 600; ++i) {
@@ -167,6 +170,9 @@ void expect_equal(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(p.threads, q.threads);
   EXPECT_TRUE(same_bits(p.wall_time_s, q.wall_time_s));
   EXPECT_EQ(p.particle_steps, q.particle_steps);
+  EXPECT_TRUE(same_bits(p.shear_wall_time_s, q.shear_wall_time_s));
+  EXPECT_EQ(p.shear_particle_steps, q.shear_particle_steps);
+  EXPECT_EQ(p.shear_list_builds, q.shear_list_builds);
 
   ASSERT_EQ(a.samples.size(), b.samples.size());
   for (std::size_t i = 0; i < a.samples.size(); ++i) {

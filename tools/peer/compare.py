@@ -459,7 +459,8 @@ def main(argv=None):
             rrec["ratio_to_lammps"] = rrec["particle_steps_per_second"] / lrec["particle_steps_per_second"]
             results.append(rrec)
             print(f"  rheo2d: {rrec['particle_steps_per_second'] / 1e6:.3f} M particle-steps/s "
-                  f"({rr['particle_steps']} particle-steps in {rr['wall_time_s']:.2f} s, {rr['timed']}), "
+                  f"({rr['particle_steps']} particle-steps in {rr['wall_time_s']:.2f} s, {rr['timed']}"
+                  + (f", {rr['neighbor_builds']} list builds" if "neighbor_builds" in rr else "") + "), "
                   f"mu = {rr.get('mu', float('nan')):.4f}, P = {rr.get('pressure', float('nan')):.4g}; "
                   f"ratio {rrec['ratio_to_lammps']:.2f}")
             if rr["cpu_use_percent"] < 90:
