@@ -15,6 +15,11 @@ struct ContactLaw {
   Normal normal;
   Tangential tangential;
   static constexpr bool needs_history = Tangential::needs_history;
+  // Discs: the force acts along the line of centres. It exerts no torque,
+  // and the spin terms of the contact point's velocity are along t, so they
+  // drop out of u_n exactly (the disc loop skips them; computed, they leave
+  // round-off torques ~1e-16 F a that spin frictionless discs up).
+  static constexpr bool central = !Tangential::tangential_force;
 };
 
 using FrictionlessDiscs = ContactLaw<NormalSpringDashpot, Frictionless>;

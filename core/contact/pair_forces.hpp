@@ -98,31 +98,44 @@ template <class Law, class Observer>
     c.nx = lanes(b.dx + t) * inv_r;
     c.ny = lanes(b.dy + t) * inv_r;
     c.overlap = lanes(b.rsum + t) - r;
-    // contact point midway through the overlap: c - x_i = -a_i n, c - x_j = a_j n
-    const Lanes ai = Lanes{rad[i0], rad[i1]} - 0.5 * c.overlap;
-    const Lanes aj = Lanes{rad[j0], rad[j1]} - 0.5 * c.overlap;
-    // u = v_i - v_j + omega_i z x (c - x_i) - omega_j z x (c - x_j), z x n = t = (-ny, nx)
-    const Lanes spin = ai * Lanes{om[i0], om[i1]} + aj * Lanes{om[j0], om[j1]};
-    const Lanes ux = Lanes{vx[i0], vx[i1]} - Lanes{vx[j0], vx[j1]} - lanes(b.image_vx + t) + spin * c.ny;
-    const Lanes uy = Lanes{vy[i0], vy[i1]} - Lanes{vy[j0], vy[j1]} - spin * c.nx;
-    Lanes sp = Law::needs_history ? lanes(b.spring + t) : Lanes{}, Fx, Fy;
-    contact_force(law, c, ux, uy, Lanes{im[i0], im[i1]} + Lanes{im[j0], im[j1]}, sp, Fx, Fy);
-    // torque on i: (c - x_i) x F; on j: (c - x_j) x (-F)
-    const Lanes nxF = c.nx * Fy - c.ny * Fx;
-    store(b.Fx + t, Fx);
-    store(b.Fy + t, Fy);
-    store(b.torque_i + t, -(ai * nxF));
-    store(b.torque_j + t, -(aj * nxF));
-    if constexpr (Law::needs_history) store(b.spring + t, sp);
+    Lanes ux = Lanes{vx[i0], vx[i1]} - Lanes{vx[j0], vx[j1]} - lanes(b.image_vx + t);
+    Lanes uy = Lanes{vy[i0], vy[i1]} - Lanes{vy[j0], vy[j1]};
+    const Lanes inv_mass_sum = Lanes{im[i0], im[i1]} + Lanes{im[j0], im[j1]};
+    if constexpr (Law::central) {
+      c.un = ux * c.nx + uy * c.ny;
+      c.sqrt_m_eff = lane_sqrt(1.0 / inv_mass_sum);
+      const Lanes fn = law.normal.force(c);
+      store(b.Fx + t, fn * c.nx);
+      store(b.Fy + t, fn * c.ny);
+    } else {
+      // contact point midway through the overlap: c - x_i = -a_i n, c - x_j = a_j n
+      const Lanes ai = Lanes{rad[i0], rad[i1]} - 0.5 * c.overlap;
+      const Lanes aj = Lanes{rad[j0], rad[j1]} - 0.5 * c.overlap;
+      // u = v_i - v_j + omega_i z x (c - x_i) - omega_j z x (c - x_j), z x n = t = (-ny, nx)
+      const Lanes spin = ai * Lanes{om[i0], om[i1]} + aj * Lanes{om[j0], om[j1]};
+      ux += spin * c.ny;
+      uy -= spin * c.nx;
+      Lanes sp = Law::needs_history ? lanes(b.spring + t) : Lanes{}, Fx, Fy;
+      contact_force(law, c, ux, uy, inv_mass_sum, sp, Fx, Fy);
+      // torque on i: (c - x_i) x F; on j: (c - x_j) x (-F)
+      const Lanes nxF = c.nx * Fy - c.ny * Fx;
+      store(b.Fx + t, Fx);
+      store(b.Fy + t, Fy);
+      store(b.torque_i + t, -(ai * nxF));
+      store(b.torque_j + t, -(aj * nxF));
+      if constexpr (Law::needs_history) store(b.spring + t, sp);
+    }
   }
   for (int t = 0; t < m; ++t) {
     const std::uint32_t i = b.i[t], j = b.j[t];
     fx[i] += b.Fx[t];
     fy[i] += b.Fy[t];
-    tq[i] += b.torque_i[t];
     fx[j] -= b.Fx[t];
     fy[j] -= b.Fy[t];
-    tq[j] += b.torque_j[t];
+    if constexpr (!Law::central) {
+      tq[i] += b.torque_i[t];
+      tq[j] += b.torque_j[t];
+    }
     if constexpr (Law::needs_history) spring[b.k[t]] = b.spring[t];
     observe(i, j, b.dx[t], b.dy[t], b.Fx[t], b.Fy[t]);
   }

@@ -1,6 +1,7 @@
 #pragma once
-// Tangential contact policies. Each says whether it needs per-pair history;
-// the pair loop stores none when it does not. Both return the tangential
+// Tangential contact policies. Each says whether it needs per-pair history
+// (the pair loop stores none when it does not) and whether it exerts a
+// force at all (without one, a disc contact is central: no torque). Both return the tangential
 // force along the contact's tangent t = z x n (f_t = ft t).
 #include "contact/contact_geometry.hpp"
 #include "lanes.hpp"
@@ -10,6 +11,7 @@ namespace rheo2d {
 // mu_p = 0: no tangential force, no history.
 struct Frictionless {
   static constexpr bool needs_history = false;
+  static constexpr bool tangential_force = false;
   template <class T>
   T force(const ContactKinematicsT<T>&, T, T&) const {
     return T{};
@@ -29,6 +31,7 @@ struct Frictionless {
 // vector all change sign), so history needs no orientation either.
 struct CoulombSpring {
   static constexpr bool needs_history = true;
+  static constexpr bool tangential_force = true;
   double kt = 5e3;
   double two_beta_sqrt_kt = 0;  // zeta_t = this * sqrt(m_ij)
   double mu = 0.4;

@@ -171,5 +171,41 @@ TEST(CoulombSpring, PressedAndShearedContactSticksThenSlidesAtMuFn) {
   }
 }
 
+// Frictionless discs are central: each contact force acts along the line of
+// centres, so it exerts no torque (exactly: the disc loop computes none), and
+// the spins, which move the contact point along t only, drop out of the
+// normal velocity. A Coulomb spring with mu_p = 0 (every contact slides at a
+// cap of zero) is the same law through the general path, spin terms and
+// torques included: its forces agree to round-off (a few ulps of the largest
+// force: the spin terms cancel in u_n to ~1e-16 of |omega a|), and its
+// torques are round-off.
+TEST(FrictionlessDiscs, CentralForcesExertNoTorqueAndMatchAZeroCap) {
+  auto squeeze = [](std::size_t k) { return 1.08 + 0.02 * static_cast<double>(k % 3); };
+  PairSystem a = squeezed_disc_block(squeeze), b = squeezed_disc_block(squeeze);
+  ContactSpec spec;
+  spec.kn_over_P = 1e4;
+  spec.restitution = 0.5;
+  const double dt = collision_time(0.5 * lightest_mass(a.p), spec.kn_over_P) / 50.0;
+  const auto frictionless = make_law<FrictionlessDiscs>(spec, dt);
+  auto zero_cap = make_law<FrictionalDiscs>(spec, dt);
+  zero_cap.tangential.mu = 0.0;
+  std::vector<ContactRecord> rec;
+  start(a, frictionless, ContactRecorder{&rec});
+  start(b, zero_cap);
+  ASSERT_GT(rec.size(), a.p.size()) << "the squeezed block should be in contact everywhere";
+  double f_max = 0, spin_max = 0;
+  for (std::size_t i = 0; i < a.p.size(); ++i) {
+    f_max = std::max(f_max, std::hypot(a.p.fx[i], a.p.fy[i]));
+    spin_max = std::max(spin_max, std::abs(a.p.omega[i]));
+  }
+  ASSERT_GT(spin_max, 0.5) << "the test needs spinning discs";
+  for (std::size_t i = 0; i < a.p.size(); ++i) {
+    EXPECT_EQ(a.p.torque[i], 0.0) << "disc " << i;
+    EXPECT_NEAR(a.p.fx[i], b.p.fx[i], 8 * kEps * f_max) << "disc " << i;
+    EXPECT_NEAR(a.p.fy[i], b.p.fy[i], 8 * kEps * f_max) << "disc " << i;
+    EXPECT_NEAR(b.p.torque[i], 0.0, 8 * kEps * f_max * a.p.radius[i]) << "disc " << i;
+  }
+}
+
 }  // namespace
 }  // namespace rheo2d::test
