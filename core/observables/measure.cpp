@@ -110,7 +110,17 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
     }
   };
 
+  // Fluctuations about the local mean flow at the particle's centre, in the
+  // same pass (the strip weights are computed once per particle). Without
+  // inertia (overdamped dynamics) velocity fluctuations carry no momentum
+  // flux: no kinetic stress, no temperature.
   for (std::size_t i = 0; i < n; ++i) {
+    double dvx = 0, dvy = 0;
+    if (s.inertial) {
+      const std::size_t b = flow.bin(p.y[i]);
+      dvx = p.vx[i] - flow.ux[b];
+      dvy = p.vy[i] - flow.uy[b];
+    }
     for_each_strip(i, [&](std::size_t k, double a, double w, int image) {
       out.area[k] += a;
       if (p.species[i]) out.area_big[k] += a;
@@ -119,6 +129,11 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       out.m_vx[k] += wm * (image ? p.vx[i] + image * s.box.image_velocity : p.vx[i]);
       out.m_vy[k] += wm * p.vy[i];
       out.m_omega[k] += wm * p.omega[i];
+      if (s.inertial) {
+        out.kin_xx[k] += wm * dvx * dvx;
+        out.kin_xy[k] += wm * dvx * dvy;
+        out.kin_yy[k] += wm * dvy * dvy;
+      }
     });
     const int k = strip_of(edges, p.y[i]);
     if (k >= 0) {
@@ -129,19 +144,6 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
         out.contacts_of_nonrattlers[k] += contacts[i];
       }
     }
-  }
-  // Fluctuations about the local mean flow at the particle's centre. Without
-  // inertia (overdamped dynamics) velocity fluctuations carry no momentum
-  // flux: no kinetic stress, no temperature.
-  for (std::size_t i = 0; i < (s.inertial ? n : 0); ++i) {
-    const std::size_t b = flow.bin(p.y[i]);
-    const double dvx = p.vx[i] - flow.ux[b], dvy = p.vy[i] - flow.uy[b];
-    for_each_strip(i, [&](std::size_t k, double, double w, int) {
-      const double wm = w * p.mass[i];
-      out.kin_xx[k] += wm * dvx * dvx;
-      out.kin_xy[k] += wm * dvx * dvy;
-      out.kin_yy[k] += wm * dvy * dvy;
-    });
   }
   // The branch segment's part in each strip (and, across a Lees–Edwards
   // boundary, its image's part).
