@@ -103,8 +103,12 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       const double yc = p.y[i] + image_shift(image);
       if (image != 0 && (yc + r <= front || yc - r >= back)) continue;
       const int first = std::max(0, strip_of(edges, std::max(yc - r, front)));
+      // the area in strip k is below(edge k+1) - below(edge k); each edge once
+      double below = disc_area_below(r, yc, edges[first]);
       for (std::size_t k = first; k < ns && edges[k] < yc + r; ++k) {
-        const double a = disc_area_in_strip(r, yc, edges[k], edges[k + 1]);
+        const double below_next = disc_area_below(r, yc, edges[k + 1]);
+        const double a = below_next - below;
+        below = below_next;
         if (a > 0.0) fn(k, scale * a, a / total, image);
       }
     }

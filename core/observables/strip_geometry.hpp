@@ -6,17 +6,13 @@
 
 namespace rheo2d {
 
-// Area of a disc of radius r centred at height yc that lies below height h.
+// Area of a disc of radius r centred at height yc that lies below height h
+// (its area in the strip [ya, yb) is below(yb) - below(ya)).
 inline double disc_area_below(double r, double yc, double h) {
   const double u = h - yc;
   if (u <= -r) return 0.0;
   if (u >= r) return std::numbers::pi * r * r;
   return r * r * std::acos(-u / r) + u * std::sqrt(r * r - u * u);
-}
-
-// Area of the disc inside the strip [ya, yb).
-inline double disc_area_in_strip(double r, double yc, double ya, double yb) {
-  return disc_area_below(r, yc, yb) - disc_area_below(r, yc, ya);
 }
 
 // Fraction of the segment between heights y1 and y2 that lies in [ya, yb); a
