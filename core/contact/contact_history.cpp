@@ -4,23 +4,27 @@
 
 namespace rheo2d {
 
-namespace {
-std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
-  return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
-}
-}  // namespace
-
 void ContactHistory::save(const PairList& list, const PairHistory& h, const std::uint32_t* ids) {
-  entries_.clear();
   const std::size_t n = list.offset.size() - 1;
+  std::uint32_t top = 0;
+  for (std::size_t i = 0; i < n; ++i) top = std::max(top, ids[i]);
+  start_.assign(std::size_t(top) + 2, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k)
+      if (h.spring[k] != 0.0) ++start_[std::min(ids[i], ids[list.neighbor[k]]) + 1];
+  for (std::size_t a = 1; a < start_.size(); ++a) start_[a] += start_[a - 1];
+  entries_.resize(start_.back());
+  // Fill bucket a from start_[a] on; start_[a] ends at the bucket's end, so
+  // shift back by one bucket afterwards.
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
       if (h.spring[k] == 0.0) continue;
-      entries_.push_back({pair_key(ids[i], ids[list.neighbor[k]]), h.spring[k]});
+      const std::uint32_t a = ids[i], b = ids[list.neighbor[k]];
+      entries_[start_[std::min(a, b)]++] = {std::max(a, b), h.spring[k]};
     }
   }
-  std::sort(entries_.begin(), entries_.end(),
-            [](const Entry& l, const Entry& r) { return l.key < r.key; });
+  for (std::size_t a = start_.size() - 1; a > 0; --a) start_[a] = start_[a - 1];
+  start_[0] = 0;
 }
 
 void ContactHistory::restore(const PairList& list, PairHistory& h, const std::uint32_t* ids) const {
@@ -30,11 +34,14 @@ void ContactHistory::restore(const PairList& list, PairHistory& h, const std::ui
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
       const std::uint32_t a = ids[i], b = ids[list.neighbor[k]];
-      const std::uint64_t key = pair_key(a, b);
-      auto it = std::lower_bound(entries_.begin(), entries_.end(), key,
-                                 [](const Entry& e, std::uint64_t v) { return e.key < v; });
-      if (it == entries_.end() || it->key != key) continue;
-      h.spring[k] = it->spring;
+      const std::uint32_t low = std::min(a, b), high = std::max(a, b);
+      if (std::size_t(low) + 1 >= start_.size()) continue;  // an id above every parked one
+      for (std::uint32_t e = start_[low]; e < start_[low + 1]; ++e) {
+        if (entries_[e].high == high) {
+          h.spring[k] = entries_[e].spring;
+          break;
+        }
+      }
     }
   }
 }

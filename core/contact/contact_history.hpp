@@ -27,16 +27,23 @@ class ContactHistory {
   // and order the new list gives them; new pairs start at zero.
   void restore(const PairList& list, PairHistory& h, const std::uint32_t* ids) const;
   std::size_t size() const { return entries_.size(); }
-  // Frees the parked springs (after restore): 16 B per spring not held
-  // between builds, for one allocation per build.
-  void release() { std::vector<Entry>().swap(entries_); }
+  // Frees the parked springs (after restore): not held between builds, for
+  // two allocations per build.
+  void release() {
+    std::vector<Entry>().swap(entries_);
+    std::vector<std::uint32_t>().swap(start_);
+  }
 
  private:
+  // Bucketed by the pair's lower id (a counting sort: no comparison sort,
+  // and a lookup scans the few springs of one particle instead of a binary
+  // search over all of them).
   struct Entry {
-    std::uint64_t key;  // (low id << 32) | high id
+    std::uint32_t high;  // the pair's higher id
     double spring;
   };
   std::vector<Entry> entries_;
+  std::vector<std::uint32_t> start_;  // bucket of lower id a: entries_[start_[a] .. start_[a + 1])
 };
 
 }  // namespace rheo2d

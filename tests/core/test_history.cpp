@@ -2,6 +2,7 @@
 // contact's spring, looked up by the stable ids of its pair, must be exactly
 // the same before and after PairSystem::rebuild (with reordering), oriented
 // for whichever particle is listed first afterwards.
+#include <algorithm>
 #include <cmath>
 #include <array>
 #include <map>
@@ -171,6 +172,73 @@ TEST(ContactHistory, SpringsSurvivePlainRebuildAfterMotion) {
   EXPECT_GT(compared, 1000);
   EXPECT_GT(flipped, 10) << "too few pairs changed their listing particle: orientation untested";
   RecordProperty("dropped", std::to_string(dropped));
+}
+
+// ContactHistory alone against a map: a random half list over shuffled ids
+// with random springs (a third zero, which are not parked), then a new list
+// holding some old pairs (listed from either end, anywhere in the rows),
+// pairs that are new, and particles with ids above every parked one. Every
+// slot gets its pair's old spring exactly, or zero.
+TEST(ContactHistory, RestoresEachPairsSpringByIdsWhateverTheSlot) {
+  RandomStream rng(17);
+  const std::uint32_t n = 300;
+  std::vector<std::uint32_t> ids(n);
+  for (std::uint32_t i = 0; i < n; ++i) ids[i] = i;
+  for (std::uint32_t i = n - 1; i > 0; --i) std::swap(ids[i], ids[static_cast<std::uint32_t>(rng.uniform(0.0, i + 1.0))]);
+  auto random_index = [&](std::uint32_t below) { return static_cast<std::uint32_t>(rng.uniform(0.0, below)); };
+  // Old list: rows 0 .. n - 40 only (the last 40 particles, some of the
+  // highest ids among them, park nothing as a first particle).
+  std::map<IdPair, double> parked;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> old_pairs;
+  PairList before;
+  PairHistory h;
+  before.offset.assign(n + 1, 0);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const int partners = i < n - 40 ? static_cast<int>(rng.uniform(0.0, 7.0)) : 0;
+    for (int c = 0; c < partners; ++c) {
+      const std::uint32_t j = random_index(n);
+      if (j == i || parked.count(id_pair(ids[i], ids[j])) || std::count(old_pairs.begin(), old_pairs.end(), std::make_pair(j, i)))
+        continue;
+      const double sigma = rng.uniform(0.0, 1.0) < 1.0 / 3.0 ? 0.0 : rng.uniform(-1.0, 1.0);
+      before.neighbor.push_back(j);
+      h.spring.push_back(sigma);
+      old_pairs.push_back({i, j});
+      if (sigma != 0.0) parked[id_pair(ids[i], ids[j])] = sigma;
+    }
+    before.offset[i + 1] = static_cast<std::uint32_t>(before.neighbor.size());
+  }
+  ContactHistory history;
+  history.save(before, h, ids.data());
+  EXPECT_EQ(history.size(), parked.size());
+  // New list: every other old pair, half of them the other way round, plus
+  // as many new pairs, in rows shuffled by building from a random row order.
+  std::vector<std::vector<std::uint32_t>> rows(n);
+  for (std::size_t c = 0; c < old_pairs.size(); c += 2) {
+    const auto [i, j] = old_pairs[c];
+    if (rng.uniform(0.0, 1.0) < 0.5) rows[i].push_back(j); else rows[j].push_back(i);
+  }
+  for (std::size_t c = 0; c < old_pairs.size() / 2; ++c) {
+    const std::uint32_t i = random_index(n), j = random_index(n);
+    if (i != j) rows[i].push_back(j);
+  }
+  PairList after;
+  after.offset.assign(n + 1, 0);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::size_t c = rows[i].size(); c > 1; --c) std::swap(rows[i][c - 1], rows[i][random_index(static_cast<std::uint32_t>(c))]);
+    after.neighbor.insert(after.neighbor.end(), rows[i].begin(), rows[i].end());
+    after.offset[i + 1] = static_cast<std::uint32_t>(after.neighbor.size());
+  }
+  PairHistory restored;
+  history.restore(after, restored, ids.data());
+  ASSERT_EQ(restored.spring.size(), after.neighbor.size());
+  long kept = 0;
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t k = after.offset[i]; k < after.offset[i + 1]; ++k) {
+      const auto it = parked.find(id_pair(ids[i], ids[after.neighbor[k]]));
+      EXPECT_EQ(restored.spring[k], it == parked.end() ? 0.0 : it->second) << "row " << i << " slot " << k;
+      kept += it != parked.end();
+    }
+  EXPECT_GT(kept, 100) << "too few old pairs in the new list to test";
 }
 
 }  // namespace
