@@ -150,6 +150,9 @@ template <class Law, class Observer>
 // learn, and a mispredicted branch there waits on the loads of j; a branch on
 // the Coulomb cap waits on the whole force. One pass with those branches ran
 // at half this speed from N = 1e4 up (BM_PeerShearStep; see bench/).
+// A particle further than list.span from the periodic edges has no partner
+// across them (PairList): its pairs skip the nearest image, which is the
+// identity for them, so the forces are the same to the bit.
 template <class Law, class Observer = NoContactObserver>
 void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
                      const Law& law, Observer&& observe = {}) {
@@ -159,14 +162,21 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
   const double* __restrict rad = p.radius.data();
   const std::uint32_t* __restrict nb = list.neighbor.data();
   double* __restrict spring = Law::needs_history ? history.spring.data() : nullptr;
+  // The band of positions without images (empty when the span reaches across
+  // the box; in y unbounded between walls, where nothing wraps).
+  const double x_lo = list.span, x_hi = box.lx - list.span;
+  const double y_lo = box.periodic_y() ? list.span : -box.ly, y_hi = box.ly - y_lo;
   DiscContactBatch b;
   int m = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  auto filter = [&](std::size_t i, auto imaged) {
     const double xi = x[i], yi = y[i], ri = rad[i];
     for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
       const std::uint32_t j = nb[k];
       double dx = xi - x[j], dy = yi - y[j];
-      b.image_vx[m] = box.nearest_image(dx, dy);
+      if constexpr (decltype(imaged)::value)
+        b.image_vx[m] = box.nearest_image(dx, dy);
+      else
+        b.image_vx[m] = 0.0;
       const double rsum = ri + rad[j];
       const double r2 = dx * dx + dy * dy;
       b.i[m] = static_cast<std::uint32_t>(i);
@@ -186,6 +196,12 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
         m = 0;
       }
     }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (x[i] > x_lo && x[i] < x_hi && y[i] > y_lo && y[i] < y_hi)
+      filter(i, std::false_type{});
+    else
+      filter(i, std::true_type{});
   }
   if (m > 0) apply_disc_batch(b, m, p, spring, law, observe);
 }

@@ -47,6 +47,11 @@ void VerletList::build(const ParticleStore& p, const Box& box, double strain, do
   r_max_ = *std::max_element(p.radius.begin(), p.radius.end());
   cells_.build(p.x.data(), p.y.data(), n, box, 2.0 * r_max_ + reach_ + skin_);
   oriented_ = p.ellipses && reach_ == 0.0;
+  // A listed pair was within the cutoff 2 r_max + reach + skin at the build;
+  // until the rebuild test fires, the relative affine shift |dg| |r_ij| and
+  // the two non-affine displacements (each below skin / 2) add less than a
+  // skin each, so 2 r_max + reach + 3 skin bounds it. One skin more of margin.
+  list_.span = 2.0 * r_max_ + reach_ + 4.0 * skin_;
   if (oriented_)
     build_pairs<true>(p, box);
   else

@@ -143,9 +143,24 @@ TEST(LeesEdwardsList, MatchesAllPairsOverTheShearedImagesForAnyOffset) {
   }
 }
 
-// Shear the cloud with the images: every particle moves with the affine flow
-// plus a random walk, wrapping through the boundaries. While the list says no
-// rebuild is due, no touching pair may be missing from it.
+// One strain increment dg of the cloud and its images: every particle moves
+// with the affine flow plus a random walk, wrapping through the boundaries.
+// Returns how many crossed the sheared boundary.
+int shear_with_random_walk(PairSystem& s, RandomStream& rng, double dg, double rate) {
+  int crossings = 0;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.x[i] += dg * s.p.y[i] + rng.uniform(-0.004, 0.004);
+    s.p.y[i] += rng.uniform(-0.02, 0.02);
+    const double y_before = s.p.y[i];
+    s.box.wrap_particle(s.p.x[i], s.p.y[i], s.p.vx[i]);
+    crossings += s.p.y[i] != y_before;
+  }
+  s.box.shear_images(dg, rate);
+  return crossings;
+}
+
+// Shear the cloud with the images. While the list says no rebuild is due, no
+// touching pair may be missing from it.
 TEST(LeesEdwardsList, MissesNoContactUnderShearUntilARebuildIsDue) {
   const double skin = 0.3, lx = 12.0, ly = 10.0;
   PairSystem s = make_le_cloud(lx, ly, 120, 0.0, 9);
@@ -156,15 +171,8 @@ TEST(LeesEdwardsList, MissesNoContactUnderShearUntilARebuildIsDue) {
   const double dg = 0.004, rate = 1.0;
   int rebuilds = 0, checks = 0, crossings = 0;
   for (int step = 0; step < 3000; ++step) {
-    for (std::size_t i = 0; i < s.p.size(); ++i) {
-      s.p.x[i] += dg * s.p.y[i] + rng.uniform(-0.004, 0.004);
-      s.p.y[i] += rng.uniform(-0.02, 0.02);
-      const double y_before = s.p.y[i];
-      s.box.wrap_particle(s.p.x[i], s.p.y[i], s.p.vx[i]);
-      crossings += s.p.y[i] != y_before;
-    }
+    crossings += shear_with_random_walk(s, rng, dg, rate);
     strain += dg;
-    s.box.shear_images(dg, rate);
     if (s.list.needs_rebuild(s.p, s.box, strain)) {
       s.list.build(s.p, s.box, strain, 0.0);
       ++rebuilds;
@@ -239,6 +247,76 @@ TEST(LeesEdwardsContact, AcrossTheBoundaryEqualsTheSameContactInside) {
     step_le(a);
     verlet_step(b, law, dt);
   }
+}
+
+// The disc loop skips the nearest image for particles further than the
+// list's span from the periodic edges. Under the sheared random walk (stale
+// lists, crossings, a moving offset) every listed pair's nearest-image
+// separation must stay inside the span until the rebuild test fires, and the
+// forces, torques and springs must equal, to the bit, those of the loop that
+// takes the nearest image of every pair (the same list with no span).
+TEST(LeesEdwardsContact, PairsInsideTheImageFreeBandNeedNoImage) {
+  const double skin = 0.3, lx = 12.0, ly = 10.0, dt = 1e-3;
+  ContactSpec spec;
+  spec.friction = 0.4;
+  spec.restitution = 0.3;
+  const auto law = make_law<FrictionalDiscs>(spec, dt);
+  PairSystem s = make_le_cloud(lx, ly, 120, 0.0, 21);
+  s.list = VerletList(skin);
+  RandomStream rng(22);
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.vx[i] = rng.uniform(-1.0, 1.0);
+    s.p.vy[i] = rng.uniform(-1.0, 1.0);
+    s.p.omega[i] = rng.uniform(-2.0, 2.0);
+  }
+  double strain = 0.0;
+  s.rebuild(strain, 0.0, true);
+  const double dg = 0.004, rate = 1.0;
+  int checks = 0, in_band = 0, crossings = 0;
+  double widest = 0.0;  // the largest |dx| or |dy| of a listed pair met
+  for (int step = 0; step < 1500; ++step) {
+    crossings += shear_with_random_walk(s, rng, dg, rate);
+    strain += dg;
+    if (s.rebuild_if_needed(strain, 0.0, true)) continue;
+    const PairList& list = s.list.pairs();
+    ASSERT_LT(list.span, 0.5 * std::min(lx, ly)) << "the band must not be empty";
+    for (std::size_t i = 0; i < s.p.size(); ++i) {
+      const bool inside = s.p.x[i] > list.span && s.p.x[i] < lx - list.span && s.p.y[i] > list.span &&
+                          s.p.y[i] < ly - list.span;
+      in_band += inside;
+      for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+        const std::uint32_t j = list.neighbor[k];
+        const Image im = nearest_image_brute(s.box, s.p.x[i], s.p.y[i], s.p.x[j], s.p.y[j]);
+        ASSERT_LT(std::abs(im.dx), list.span) << "step " << step;
+        ASSERT_LT(std::abs(im.dy), list.span) << "step " << step;
+        widest = std::max({widest, std::abs(im.dx), std::abs(im.dy)});
+        if (inside) {
+          ASSERT_EQ(im.dx, s.p.x[i] - s.p.x[j]) << "step " << step;
+          ASSERT_EQ(im.dy, s.p.y[i] - s.p.y[j]) << "step " << step;
+        }
+      }
+    }
+    PairList every_pair_imaged = list;
+    every_pair_imaged.span = std::numeric_limits<double>::infinity();
+    ParticleStore q = s.p;
+    PairHistory h = s.history;
+    s.zero_forces();
+    add_pair_forces(s.p, s.box, list, s.history, law);
+    std::fill(q.fx.begin(), q.fx.end(), 0.0);
+    std::fill(q.fy.begin(), q.fy.end(), 0.0);
+    std::fill(q.torque.begin(), q.torque.end(), 0.0);
+    add_pair_forces(q, s.box, every_pair_imaged, h, law);
+    ASSERT_EQ(s.p.fx, q.fx) << "step " << step;
+    ASSERT_EQ(s.p.fy, q.fy) << "step " << step;
+    ASSERT_EQ(s.p.torque, q.torque) << "step " << step;
+    ASSERT_EQ(s.history.spring, h.spring) << "step " << step;
+    ++checks;
+  }
+  EXPECT_GT(checks, 500);
+  EXPECT_GT(crossings, 50);
+  EXPECT_GT(in_band, 10 * checks) << "too few particles took the image-free path";
+  // The span is not vacuous: listed pairs drift past the build's cutoff.
+  EXPECT_GT(widest, 2 * 0.7 + skin);
 }
 
 }  // namespace
