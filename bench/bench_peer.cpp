@@ -12,7 +12,11 @@
 #include <map>
 #include <memory>
 #include <utility>
+#include <variant>
+#include <vector>
 
+#include "contact/contact_law.hpp"
+#include "observables/measure.hpp"
 #include "shear_cell_fixture.hpp"
 
 namespace rheo2d::bench {
@@ -56,6 +60,35 @@ BENCHMARK(BM_PeerSkin)
     ->ArgNames({"skin_x100", "mu_x10"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+// One sample as the driver takes it (the time-series sample of the bulk and
+// the profile's bins) on the prepared peer cell at N = 10^4; ns_per_particle
+// against a step's ~25 ns (1e9 / particle-steps/s) is the sampling cost per
+// step at one sample per 100 steps, the peer comparison's rate.
+void BM_PeerSample(benchmark::State& state) {
+  const int n = 10000;
+  const double friction = state.range(0) / 10.0;
+  Replica& r = prepared_cell(n, friction, CellKind::peer);
+  PairSystem sys = system_from(r);
+  std::vector<ContactRecord> contacts;
+  std::visit([&](const auto& law) { sys.add_contact_forces(law, ContactRecorder{&contacts}); },
+             select_contact_law(r.scene().contact, 1.0, r.time_step()));
+  ShearWalls walls;
+  walls.y_top = sys.box.ly;
+  walls.pressure = 1.0;
+  const Snapshot snap{sys.p, sys.box, walls, contacts, 0.1, true};
+  const double bin_width = r.scene().sampling.bin_width;
+  ProfileAccumulator profiles(static_cast<int>(std::lround(walls.gap() / bin_width)));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(measure_sample(snap, 0.0, bin_width));
+    profiles.add(snap);
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["ns_per_particle"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["contacts"] = static_cast<double>(contacts.size());
+}
+BENCHMARK(BM_PeerSample)->Arg(4)->Arg(0)->ArgNames({"mu_x10"})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace rheo2d::bench

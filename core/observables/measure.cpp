@@ -30,12 +30,29 @@ void resize_all(StripSums& s, std::size_t n) {
     v->assign(n, 0.0);
 }
 
-// Index of the strip holding height y, or -1.
-int strip_of(const std::vector<double>& edges, double y) {
-  if (y < edges.front() || y >= edges.back()) return -1;
-  return static_cast<int>(std::upper_bound(edges.begin(), edges.end(), y) - edges.begin()) - 1;
-}
+// Index of the strip holding height y (the last k with edges[k] <= y), or
+// -1. Found from where y would fall if the strips were equal, then stepped
+// to the exact strip: the profile's strips are equal, and a binary search's
+// unpredictable branches cost more than the rest of a sample's pass.
+class StripIndex {
+ public:
+  explicit StripIndex(const std::vector<double>& edges)
+      : e_(edges.data()), front_(edges.front()), back_(edges.back()), last_(static_cast<int>(edges.size()) - 2),
+        per_length_((last_ + 1) / (back_ - front_)) {}
+  int operator()(double y) const {
+    if (!(y >= front_ && y < back_)) return -1;
+    int k = std::min(static_cast<int>((y - front_) * per_length_), last_);
+    while (e_[k] > y) --k;  // (e_[0] <= y)
+    while (k < last_ && e_[k + 1] <= y) ++k;
+    return k;
+  }
 
+ private:
+  const double* e_;
+  double front_, back_;
+  int last_;
+  double per_length_;
+};
 }  // namespace
 
 std::size_t MeanFlow::bin(double y) const {
@@ -89,6 +106,7 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
   // boundary puts the rest of its area in through its image (row `image`,
   // moving at image * image_velocity relative to it).
   const double front = edges.front(), back = edges.back();
+  const StripIndex strip_of(edges);
   const int images = s.box.periodic_y() ? 1 : 0;
   auto image_shift = [&](int image) { return image ? image * s.box.ly : 0.0; };  // (L_y is infinite between walls)
   auto for_each_strip = [&](std::size_t i, auto&& fn) {
@@ -102,7 +120,7 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
     for (int image = -images; image <= images; ++image) {
       const double yc = p.y[i] + image_shift(image);
       if (image != 0 && (yc + r <= front || yc - r >= back)) continue;
-      const int first = std::max(0, strip_of(edges, std::max(yc - r, front)));
+      const int first = std::max(0, strip_of(std::max(yc - r, front)));
       // the area in strip k is below(edge k+1) - below(edge k); each edge once
       double below = disc_area_below(r, yc, edges[first]);
       for (std::size_t k = first; k < ns && edges[k] < yc + r; ++k) {
@@ -139,7 +157,7 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
         out.kin_yy[k] += wm * dvy * dvy;
       }
     });
-    const int k = strip_of(edges, p.y[i]);
+    const int k = strip_of(p.y[i]);
     if (k >= 0) {
       out.centres[k] += 1;
       out.contacts_of_centres[k] += contacts[i];
@@ -156,7 +174,7 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       const double yi = p.y[c.i] + image_shift(image), yj = yi - c.ry;
       const double lo = std::min(yi, yj), hi = std::max(yi, yj);
       if (image != 0 && (hi <= front || lo >= back)) continue;
-      const int first = std::max(0, strip_of(edges, std::max(lo, front)));
+      const int first = std::max(0, strip_of(std::max(lo, front)));
       for (std::size_t k = first; k < ns && edges[k] <= hi; ++k) {
         const double f = segment_fraction_in_strip(yi, yj, edges[k], edges[k + 1]);
         if (f == 0.0) continue;
