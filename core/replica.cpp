@@ -88,14 +88,21 @@ struct Replica::Impl {
   template <class Law, class Observer>
   void move_and_evaluate(const Law& law, Observer&& observe);
   void advance_clock();
+  // `close`: end the step with its closing half-kick; otherwise it is left
+  // pending and fused with the next step's opening one (run_steps closes
+  // every step after which anything looks at the state).
   template <class Law, class Observer>
-  void step_once(const Law& law, Observer&& observe);
+  void step_once(const Law& law, Observer&& observe, bool close);
   template <class Law, class Observer>
-  void step_inertial(const Law& law, Observer&& observe);
+  void step_inertial(const Law& law, Observer&& observe, bool close);
   template <class Law, class Observer>
   void step_overdamped(const Law& law, Observer&& observe);
   void run_steps(std::int64_t n, bool record_last);
   void check_health() const;
+  bool health_due(std::int64_t step) const {
+    return scene.integration.health_every > 0 && step % scene.integration.health_every == 0;
+  }
+  bool closing_kick_pending = false;  // step_inertial: the last step's closing half-kick is still to come
   // The wall's y-velocity in it is the last one solved (explicit, first order).
   ImposedShearFlow flow() const { return {shear_rate, walls.y_bottom, walls.vy_top / walls.gap()}; }
   Snapshot snapshot() const {
@@ -361,19 +368,21 @@ void Replica::Impl::advance_clock() {
 }
 
 template <class Law, class Observer>
-void Replica::Impl::step_once(const Law& law_now, Observer&& observe) {
+void Replica::Impl::step_once(const Law& law_now, Observer&& observe, bool close) {
   if (overdamped && !preparing)
     step_overdamped(law_now, std::forward<Observer>(observe));
   else
-    step_inertial(law_now, std::forward<Observer>(observe));
+    step_inertial(law_now, std::forward<Observer>(observe), close);
   ++step_count;
   ++counters.steps;
   counters.particle_steps += static_cast<std::int64_t>(sys.p.n_flowing);
 }
 
 // Kick-drift-kick; the top wall has a mass and, while preparing, a drag.
+// The particles' closing half-kick may be left to the next step (`close`):
+// it and the next opening one use the same forces, and one pass does both.
 template <class Law, class Observer>
-void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe) {
+void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe, bool close) {
   auto& p = sys.p;
   const double h = 0.5 * dt, lx = sys.box.lx;
   const double wall_drag = damping * walls.mass_top;
@@ -381,10 +390,17 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe) {
     evaluate_from_scratch(law_now);
     forces_valid = true;
   }
-  kick(p, h);
+  if (closing_kick_pending)
+    kick<2>(p, h);
+  else
+    kick(p, h);
+  closing_kick_pending = false;
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
   move_and_evaluate(law_now, std::forward<Observer>(observe));
-  kick(p, h);
+  if (close)
+    kick(p, h);
+  else
+    closing_kick_pending = true;
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
 }
 
@@ -433,14 +449,13 @@ void Replica::Impl::run_steps(std::int64_t n, bool record_last) {
             contacts.clear();
             hydrodynamic.clear();
             recording = true;
-            step_once(l, ContactRecorder{&contacts});
+            step_once(l, ContactRecorder{&contacts}, true);
             recording = false;
             contacts_step = step_count;
           } else {
-            step_once(l, NoContactObserver{});
+            step_once(l, NoContactObserver{}, s == n - 1 || health_due(step_count + 1));
           }
-          if (scene.integration.health_every > 0 && step_count % scene.integration.health_every == 0)
-            check_health();
+          if (health_due(step_count)) check_health();
         }
       },
       preparing ? preparation_law : law);

@@ -9,7 +9,13 @@
 
 namespace rheo2d {
 
+// v += h F / m (and omega += h T / I), `halves` times with the same forces:
+// 2 is the closing half-kick of one step and the opening one of the next as
+// one pass (nothing observes the state in between), the same additions in the
+// same order as two calls, so the same numbers to the bit.
+template <int halves = 1>
 inline void kick(ParticleStore& p, double h) {
+  static_assert(halves == 1 || halves == 2);
   const std::size_t n = p.n_flowing;
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
@@ -20,9 +26,15 @@ inline void kick(ParticleStore& p, double h) {
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
   for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += h * fx[i] * im[i];
-    vy[i] += h * fy[i] * im[i];
-    om[i] += h * tq[i] * ii[i];
+    const double ax = h * fx[i] * im[i], ay = h * fy[i] * im[i], aw = h * tq[i] * ii[i];
+    vx[i] += ax;
+    vy[i] += ay;
+    om[i] += aw;
+    if constexpr (halves == 2) {
+      vx[i] += ax;
+      vy[i] += ay;
+      om[i] += aw;
+    }
   }
 }
 

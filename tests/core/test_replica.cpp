@@ -158,5 +158,27 @@ TEST(Replica, DifferentSeedsGiveDifferentSamples) {
   EXPECT_NE(a.front().gap, b.front().gap);
 }
 
+// A run of steps in one call leaves each step's closing half-kick to the next
+// step's opening one, one pass for both; it must be the same velocity Verlet
+// to the bit as steps taken one call at a time (each closed), through list
+// rebuilds, a health check (every 7 steps) and the sheared walls.
+TEST(Replica, StepsInOneCallEqualStepsTakenOneByOne) {
+  Scene sc = small_scene(0.1);
+  sc.integration.health_every = 7;
+  Replica a(sc, 5), b(sc, 5);
+  a.prepare();
+  b.prepare();
+  a.step(400);
+  for (int k = 0; k < 400; ++k) b.step(1);
+  const ParticleState sa = a.state(), sb = b.state();
+  ASSERT_GT(a.counters().list_builds, 1);
+  EXPECT_EQ(sa.x, sb.x);
+  EXPECT_EQ(sa.y, sb.y);
+  EXPECT_EQ(sa.vx, sb.vx);
+  EXPECT_EQ(sa.vy, sb.vy);
+  EXPECT_EQ(sa.omega, sb.omega);
+  EXPECT_TRUE(bit_identical(a.sample(), b.sample()));
+}
+
 }  // namespace
 }  // namespace rheo2d
