@@ -4,6 +4,7 @@
 // Contact point: midway through the overlap, at distance r - delta/2 from each
 // centre along the normal.
 #include <cmath>
+#include <bit>
 #include <cstdint>
 #include <type_traits>
 
@@ -47,14 +48,18 @@ inline void contact_force(const Law& law, ContactKinematics& c, double ux, doubl
 }
 
 // The touching pairs of a stretch of the list, gathered by the disc loop's
-// first stage for the next: slot t holds pair (i[t], j[t]) of list slot k[t],
-// its separation from the nearest image, the image's x velocity and the
-// spring. Small enough to stay in L1; one lives on the stack per call.
+// first stage for the next: slot t holds pair (i[t], j[t]) of list slot k[t]
+// (kept for a law with history only), its separation from the nearest image
+// and the image's x velocity. Small enough to stay in L1; one lives on the
+// stack per call. The filter writes a slot for every listed pair (the count
+// advances only for touching ones), so it holds only what the law cannot get
+// back cheaply: |r|^2 and r_i + r_j are recomputed for the touching pairs,
+// and their springs read in place.
 struct DiscContactBatch {
   static constexpr int capacity = 128;
   static constexpr int padded = capacity + 1;  // room for a copy that makes the count even
-  alignas(16) double dx[padded], dy[padded], rsum[padded], r2[padded], image_vx[padded], spring[padded];
-  alignas(16) double Fx[padded], Fy[padded], torque_i[padded], torque_j[padded];
+  alignas(16) double dx[padded], dy[padded], image_vx[padded];
+  alignas(16) double Fx[padded], Fy[padded], torque_i[padded], torque_j[padded], spring[padded];
   std::uint32_t i[padded], j[padded], k[padded];
 };
 
@@ -79,12 +84,10 @@ template <class Law, class Observer>
   if (m & 1) {
     b.i[m] = b.i[m - 1];
     b.j[m] = b.j[m - 1];
+    if constexpr (Law::needs_history) b.k[m] = b.k[m - 1];
     b.dx[m] = b.dx[m - 1];
     b.dy[m] = b.dy[m - 1];
-    b.rsum[m] = b.rsum[m - 1];
-    b.r2[m] = b.r2[m - 1];
     b.image_vx[m] = b.image_vx[m - 1];
-    if constexpr (Law::needs_history) b.spring[m] = b.spring[m - 1];
   }
   auto lanes = [](const double* a) { return Lanes{a[0], a[1]}; };
   auto store = [](double* a, Lanes v) {
@@ -93,11 +96,13 @@ template <class Law, class Observer>
   };
   for (int t = 0; t < m; t += 2) {
     const std::uint32_t i0 = b.i[t], i1 = b.i[t + 1], j0 = b.j[t], j1 = b.j[t + 1];
-    const Lanes r = lane_sqrt(lanes(b.r2 + t)), inv_r = 1.0 / r;
+    const Lanes dx = lanes(b.dx + t), dy = lanes(b.dy + t);
+    const Lanes r = lane_sqrt(dx * dx + dy * dy), inv_r = 1.0 / r;
+    const Lanes ri = Lanes{rad[i0], rad[i1]}, rj = Lanes{rad[j0], rad[j1]};
     ContactKinematicsT<Lanes> c;
-    c.nx = lanes(b.dx + t) * inv_r;
-    c.ny = lanes(b.dy + t) * inv_r;
-    c.overlap = lanes(b.rsum + t) - r;
+    c.nx = dx * inv_r;
+    c.ny = dy * inv_r;
+    c.overlap = (ri + rj) - r;
     Lanes ux = Lanes{vx[i0], vx[i1]} - Lanes{vx[j0], vx[j1]} - lanes(b.image_vx + t);
     Lanes uy = Lanes{vy[i0], vy[i1]} - Lanes{vy[j0], vy[j1]};
     const Lanes inv_mass_sum = Lanes{im[i0], im[i1]} + Lanes{im[j0], im[j1]};
@@ -109,13 +114,13 @@ template <class Law, class Observer>
       store(b.Fy + t, fn * c.ny);
     } else {
       // contact point midway through the overlap: c - x_i = -a_i n, c - x_j = a_j n
-      const Lanes ai = Lanes{rad[i0], rad[i1]} - 0.5 * c.overlap;
-      const Lanes aj = Lanes{rad[j0], rad[j1]} - 0.5 * c.overlap;
+      const Lanes ai = ri - 0.5 * c.overlap;
+      const Lanes aj = rj - 0.5 * c.overlap;
       // u = v_i - v_j + omega_i z x (c - x_i) - omega_j z x (c - x_j), z x n = t = (-ny, nx)
       const Lanes spin = ai * Lanes{om[i0], om[i1]} + aj * Lanes{om[j0], om[j1]};
       ux += spin * c.ny;
       uy -= spin * c.nx;
-      Lanes sp = Law::needs_history ? lanes(b.spring + t) : Lanes{}, Fx, Fy;
+      Lanes sp = Law::needs_history ? Lanes{spring[b.k[t]], spring[b.k[t + 1]]} : Lanes{}, Fx, Fy;
       contact_force(law, c, ux, uy, inv_mass_sum, sp, Fx, Fy);
       // torque on i: (c - x_i) x F; on j: (c - x_j) x (-F)
       const Lanes nxF = c.nx * Fy - c.ny * Fx;
@@ -143,9 +148,9 @@ template <class Law, class Observer>
 
 // Adds contact forces and torques into p.fx, p.fy, p.torque (not zeroed
 // here). Two stages per batch: the list is filtered without a branch (every
-// listed pair's separation is computed and written to the batch; the count
-// advances only for touching ones; every slot's spring is zeroed, the
-// touching ones' written back after), then apply_disc_batch. The listed pairs
+// listed pair's separation is written to the batch; the count advances only
+// for touching ones; the springs of the others are zeroed, the touching ones'
+// updated in place after), then apply_disc_batch. The listed pairs
 // of a dense flow touch about half the time in no pattern a predictor can
 // learn, and a mispredicted branch there waits on the loads of j; a branch on
 // the Coulomb cap waits on the whole force. One pass with those branches ran
@@ -178,19 +183,16 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
       else
         b.image_vx[m] = 0.0;
       const double rsum = ri + rad[j];
-      const double r2 = dx * dx + dy * dy;
+      const bool touching = dx * dx + dy * dy < rsum * rsum;
       b.i[m] = static_cast<std::uint32_t>(i);
       b.j[m] = j;
-      b.k[m] = k;
+      if constexpr (Law::needs_history) b.k[m] = k;
       b.dx[m] = dx;
       b.dy[m] = dy;
-      b.rsum[m] = rsum;
-      b.r2[m] = r2;
-      if constexpr (Law::needs_history) {
-        b.spring[m] = spring[k];
-        spring[k] = 0.0;
-      }
-      m += r2 < rsum * rsum;
+      // a pair that does not touch forgets its spring (a mask, not a branch)
+      if constexpr (Law::needs_history)
+        spring[k] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(spring[k]) & -std::uint64_t{touching});
+      m += touching;
       if (m == DiscContactBatch::capacity) {
         apply_disc_batch(b, m, p, spring, law, observe);
         m = 0;
