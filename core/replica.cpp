@@ -87,6 +87,8 @@ struct Replica::Impl {
   void evaluate_from_scratch(const Law& law);
   template <class Law, class Observer>
   void move_and_evaluate(const Law& law, Observer&& observe);
+  template <class Law, class Observer>
+  void advance_and_evaluate(const Law& law, Observer&& observe);
   void advance_clock();
   // `close`: end the step with its closing half-kick; otherwise it is left
   // pending and fused with the next step's opening one (run_steps closes
@@ -335,6 +337,12 @@ void Replica::Impl::evaluate_from_scratch(const Law& law_now) {
 template <class Law, class Observer>
 void Replica::Impl::move_and_evaluate(const Law& law_now, Observer&& observe) {
   drift(sys.p, sys.box, dt);
+  advance_and_evaluate(law_now, std::forward<Observer>(observe));
+}
+
+// move_and_evaluate after the particles' drift.
+template <class Law, class Observer>
+void Replica::Impl::advance_and_evaluate(const Law& law_now, Observer&& observe) {
   walls.y_top += dt * walls.vy_top;
   advance_clock();
   walls.place(sys.p, sys.box, shear_rate * walls.gap());
@@ -391,12 +399,12 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe, bool c
     forces_valid = true;
   }
   if (closing_kick_pending)
-    kick<2>(p, h);
+    kick_and_drift<2>(p, sys.box, h, dt);
   else
-    kick(p, h);
+    kick_and_drift(p, sys.box, h, dt);
   closing_kick_pending = false;
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
-  move_and_evaluate(law_now, std::forward<Observer>(observe));
+  advance_and_evaluate(law_now, std::forward<Observer>(observe));
   if (close)
     kick(p, h);
   else

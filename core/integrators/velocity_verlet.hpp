@@ -9,13 +9,7 @@
 
 namespace rheo2d {
 
-// v += h F / m (and omega += h T / I), `halves` times with the same forces:
-// 2 is the closing half-kick of one step and the opening one of the next as
-// one pass (nothing observes the state in between), the same additions in the
-// same order as two calls, so the same numbers to the bit.
-template <int halves = 1>
 inline void kick(ParticleStore& p, double h) {
-  static_assert(halves == 1 || halves == 2);
   const std::size_t n = p.n_flowing;
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
@@ -26,15 +20,9 @@ inline void kick(ParticleStore& p, double h) {
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const double ax = h * fx[i] * im[i], ay = h * fy[i] * im[i], aw = h * tq[i] * ii[i];
-    vx[i] += ax;
-    vy[i] += ay;
-    om[i] += aw;
-    if constexpr (halves == 2) {
-      vx[i] += ax;
-      vy[i] += ay;
-      om[i] += aw;
-    }
+    vx[i] += h * fx[i] * im[i];
+    vy[i] += h * fy[i] * im[i];
+    om[i] += h * tq[i] * ii[i];
   }
 }
 
@@ -45,6 +33,45 @@ inline void drift(ParticleStore& p, const Box& box, double dt) {
     p.y[i] += dt * p.vy[i];
     box.wrap_particle(p.x[i], p.y[i], p.vx[i]);
     p.theta[i] += dt * p.omega[i];
+  }
+}
+
+// The opening half-kick and the drift in one pass (`halves` = 2: the last
+// step's closing half-kick too, with the same forces): per particle the same
+// additions as kick() `halves` times and then drift(), so the same numbers to
+// the bit, with the velocities read once. The cells that do not fit in cache
+// are bound by the passes over their arrays.
+template <int halves = 1>
+inline void kick_and_drift(ParticleStore& p, const Box& box, double h, double dt) {
+  static_assert(halves == 1 || halves == 2);
+  const std::size_t n = p.n_flowing;
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict th = p.theta.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict om = p.omega.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict tq = p.torque.data();
+  const double* __restrict im = p.inv_mass.data();
+  const double* __restrict ii = p.inv_inertia.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ax = h * fx[i] * im[i], ay = h * fy[i] * im[i], aw = h * tq[i] * ii[i];
+    double u = vx[i] + ax, w = vy[i] + ay, spin = om[i] + aw;
+    if constexpr (halves == 2) {
+      u += ax;
+      w += ay;
+      spin += aw;
+    }
+    double xi = x[i] + dt * u, yi = y[i] + dt * w;
+    box.wrap_particle(xi, yi, u);
+    x[i] = xi;
+    y[i] = yi;
+    vx[i] = u;
+    vy[i] = w;
+    om[i] = spin;
+    th[i] += dt * spin;
   }
 }
 

@@ -188,15 +188,20 @@ TEST(LeesEdwardsList, MissesNoContactUnderShearUntilARebuildIsDue) {
   EXPECT_GT(std::abs(s.box.offset), 0.0);
 }
 
+// The frictional law of the contact tests (mu_p = 0.4, e = 0.3).
+FrictionalDiscs frictional_law(double dt) {
+  ContactSpec spec;
+  spec.friction = 0.4;
+  spec.restitution = 0.3;
+  return make_law<FrictionalDiscs>(spec, dt);
+}
+
 // Two touching discs, once straddling the sheared boundary and once the same
 // pair moved into the interior (j where its image is, with the image's
 // velocity): the same force, torque and tangential spring, step after step.
 TEST(LeesEdwardsContact, AcrossTheBoundaryEqualsTheSameContactInside) {
   const double lx = 10.0, ly = 8.0, rate = 0.5, dt = 1e-3;
-  ContactSpec spec;
-  spec.friction = 0.4;
-  spec.restitution = 0.3;
-  const auto law = make_law<FrictionalDiscs>(spec, dt);
+  const auto law = frictional_law(dt);
   auto pair = [&](bool across) {
     PairSystem s;
     s.reorder_every = 0;
@@ -257,10 +262,7 @@ TEST(LeesEdwardsContact, AcrossTheBoundaryEqualsTheSameContactInside) {
 // takes the nearest image of every pair (the same list with no span).
 TEST(LeesEdwardsContact, PairsInsideTheImageFreeBandNeedNoImage) {
   const double skin = 0.3, lx = 12.0, ly = 10.0, dt = 1e-3;
-  ContactSpec spec;
-  spec.friction = 0.4;
-  spec.restitution = 0.3;
-  const auto law = make_law<FrictionalDiscs>(spec, dt);
+  const auto law = frictional_law(dt);
   PairSystem s = make_le_cloud(lx, ly, 120, 0.0, 21);
   s.list = VerletList(skin);
   RandomStream rng(22);
@@ -317,6 +319,40 @@ TEST(LeesEdwardsContact, PairsInsideTheImageFreeBandNeedNoImage) {
   EXPECT_GT(in_band, 10 * checks) << "too few particles took the image-free path";
   // The span is not vacuous: listed pairs drift past the build's cutoff.
   EXPECT_GT(widest, 2 * 0.7 + skin);
+}
+
+// The replica's fused pass: kick_and_drift<1> is kick() then drift(), and
+// kick_and_drift<2> is two kicks with the same forces then drift(), to the
+// bit, for particles that cross the sheared boundary and the x edges.
+TEST(LeesEdwardsBox, KickAndDriftInOnePassEqualsTheSeparatePasses) {
+  const double dt = 0.2, h = 0.5 * dt;
+  PairSystem s = make_le_cloud(12.0, 10.0, 200, 3.0, 31);
+  s.box.shear_images(0.0, 0.8);  // image velocity 8
+  RandomStream rng(32);
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.vx[i] = rng.uniform(-4.0, 4.0);
+    s.p.vy[i] = rng.uniform(-4.0, 4.0);
+    s.p.omega[i] = rng.uniform(-3.0, 3.0);
+    s.p.fx[i] = rng.uniform(-50.0, 50.0);
+    s.p.fy[i] = rng.uniform(-50.0, 50.0);
+    s.p.torque[i] = rng.uniform(-5.0, 5.0);
+  }
+  for (int halves : {1, 2}) {
+    ParticleStore fused = s.p, separate = s.p;
+    if (halves == 1) kick_and_drift<1>(fused, s.box, h, dt);
+    else kick_and_drift<2>(fused, s.box, h, dt);
+    for (int k = 0; k < halves; ++k) kick(separate, h);
+    drift(separate, s.box, dt);
+    int crossed = 0;
+    for (std::size_t i = 0; i < s.p.size(); ++i) crossed += std::abs(fused.y[i] - s.p.y[i]) > 0.5 * s.box.ly;
+    EXPECT_EQ(fused.x, separate.x) << halves;
+    EXPECT_EQ(fused.y, separate.y) << halves;
+    EXPECT_EQ(fused.vx, separate.vx) << halves;
+    EXPECT_EQ(fused.vy, separate.vy) << halves;
+    EXPECT_EQ(fused.omega, separate.omega) << halves;
+    EXPECT_EQ(fused.theta, separate.theta) << halves;
+    EXPECT_GT(crossed, 5) << "too few particles crossed the sheared boundary";
+  }
 }
 
 }  // namespace
