@@ -33,10 +33,12 @@ class PairSystem {
   }
   void rebuild(double strain, double y_bottom, bool keep_history);
 
-  void zero_forces() {
+  // `torque` = false leaves the torques as they are (all zero, and nothing
+  // will add to them: see kick<rotating>).
+  void zero_forces(bool torque = true) {
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
-    std::fill(p.torque.begin(), p.torque.end(), 0.0);
+    if (torque) std::fill(p.torque.begin(), p.torque.end(), 0.0);
   }
   // Ellipses: the maximiser of the contact function cached per list slot
   // (reset at each build: one cold solve per pair per rebuild).

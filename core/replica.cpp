@@ -105,6 +105,28 @@ struct Replica::Impl {
     return scene.integration.health_every > 0 && step % scene.integration.health_every == 0;
   }
   bool closing_kick_pending = false;  // step_inertial: the last step's closing half-kick is still to come
+  // step_inertial: no torque can arise and nothing spins, so the rotational
+  // degrees of freedom are left alone (kick<rotating>); decided whenever the
+  // forces are evaluated from scratch, which every change of phase does.
+  bool rotation_idle = false;
+  template <class Law>
+  bool torque_free() const {
+    const bool fluid_force = with_fluid && !overdamped && !preparing;
+    return Law::central && !sys.p.ellipses && damping == 0 && !fluid_force;
+  }
+  bool spinning() const {
+    const auto& p = sys.p;
+    return std::any_of(p.omega.begin(), p.omega.begin() + static_cast<std::ptrdiff_t>(p.n_flowing),
+                       [](double w) { return w != 0.0; });
+  }
+  template <bool rotating>
+  void open_step(double h) {
+    if (closing_kick_pending)
+      kick_and_drift<2, rotating>(sys.p, sys.box, h, dt);
+    else
+      kick_and_drift<1, rotating>(sys.p, sys.box, h, dt);
+    closing_kick_pending = false;
+  }
   // The wall's y-velocity in it is the last one solved (explicit, first order).
   ImposedShearFlow flow() const { return {shear_rate, walls.y_bottom, walls.vy_top / walls.gap()}; }
   Snapshot snapshot() const {
@@ -309,7 +331,7 @@ void Replica::Impl::swell_to(double t) {
 template <class Law, class Observer>
 void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   auto& p = sys.p;
-  sys.zero_forces();
+  sys.zero_forces(!rotation_idle);
   sys.add_contact_forces(law_now, std::forward<Observer>(observe));
   add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
   if (with_fluid && !overdamped && !preparing) {
@@ -324,6 +346,7 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
 // rebuilt (the first step, and after prepare() changes phase).
 template <class Law>
 void Replica::Impl::evaluate_from_scratch(const Law& law_now) {
+  rotation_idle = false;  // every torque zeroed, set again by step_inertial
   if (lees_edwards) sys.box.shear_images(0.0, shear_rate);  // the images move with the drive's rate now
   walls.place(sys.p, sys.box, shear_rate * walls.gap());
   sys.rebuild(strain, walls.y_bottom, Law::needs_history);
@@ -396,17 +419,19 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe, bool c
   const double wall_drag = damping * walls.mass_top;
   if (!forces_valid) {
     evaluate_from_scratch(law_now);
+    rotation_idle = torque_free<Law>() && !spinning();
     forces_valid = true;
   }
-  if (closing_kick_pending)
-    kick_and_drift<2>(p, sys.box, h, dt);
+  if (rotation_idle)
+    open_step<false>(h);
   else
-    kick_and_drift(p, sys.box, h, dt);
-  closing_kick_pending = false;
+    open_step<true>(h);
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
   advance_and_evaluate(law_now, std::forward<Observer>(observe));
-  if (close)
-    kick(p, h);
+  if (close && rotation_idle)
+    kick<false>(p, h);
+  else if (close)
+    kick<true>(p, h);
   else
     closing_kick_pending = true;
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;

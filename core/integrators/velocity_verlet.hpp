@@ -9,6 +9,12 @@
 
 namespace rheo2d {
 
+// `rotating` = false skips the rotational degrees of freedom: for a state with
+// no torque and no spin (frictionless discs with no damping or fluid, all
+// omega = 0) integrating them adds h * 0 to omega and dt * 0 to theta, so
+// leaving omega, theta and the torque alone gives the same numbers and saves
+// a third of the arrays these passes stream.
+template <bool rotating = true>
 inline void kick(ParticleStore& p, double h) {
   const std::size_t n = p.n_flowing;
   double* __restrict vx = p.vx.data();
@@ -22,7 +28,7 @@ inline void kick(ParticleStore& p, double h) {
   for (std::size_t i = 0; i < n; ++i) {
     vx[i] += h * fx[i] * im[i];
     vy[i] += h * fy[i] * im[i];
-    om[i] += h * tq[i] * ii[i];
+    if constexpr (rotating) om[i] += h * tq[i] * ii[i];
   }
 }
 
@@ -41,7 +47,7 @@ inline void drift(ParticleStore& p, const Box& box, double dt) {
 // additions as kick() `halves` times and then drift(), so the same numbers to
 // the bit, with the velocities read once. The cells that do not fit in cache
 // are bound by the passes over their arrays.
-template <int halves = 1>
+template <int halves = 1, bool rotating = true>
 inline void kick_and_drift(ParticleStore& p, const Box& box, double h, double dt) {
   static_assert(halves == 1 || halves == 2);
   const std::size_t n = p.n_flowing;
@@ -57,12 +63,11 @@ inline void kick_and_drift(ParticleStore& p, const Box& box, double h, double dt
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const double ax = h * fx[i] * im[i], ay = h * fy[i] * im[i], aw = h * tq[i] * ii[i];
-    double u = vx[i] + ax, w = vy[i] + ay, spin = om[i] + aw;
+    const double ax = h * fx[i] * im[i], ay = h * fy[i] * im[i];
+    double u = vx[i] + ax, w = vy[i] + ay;
     if constexpr (halves == 2) {
       u += ax;
       w += ay;
-      spin += aw;
     }
     double xi = x[i] + dt * u, yi = y[i] + dt * w;
     box.wrap_particle(xi, yi, u);
@@ -70,8 +75,13 @@ inline void kick_and_drift(ParticleStore& p, const Box& box, double h, double dt
     y[i] = yi;
     vx[i] = u;
     vy[i] = w;
-    om[i] = spin;
-    th[i] += dt * spin;
+    if constexpr (rotating) {
+      const double aw = h * tq[i] * ii[i];
+      double spin = om[i] + aw;
+      if constexpr (halves == 2) spin += aw;
+      om[i] = spin;
+      th[i] += dt * spin;
+    }
   }
 }
 

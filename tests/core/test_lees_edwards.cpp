@@ -355,5 +355,41 @@ TEST(LeesEdwardsBox, KickAndDriftInOnePassEqualsTheSeparatePasses) {
   }
 }
 
+// Without torques or spin, the passes that leave rotation alone give what
+// integrating it gives (omega and theta unchanged), and the rest to the bit.
+TEST(LeesEdwardsBox, PassesWithoutRotationEqualThePassesWithIt) {
+  const double dt = 0.2, h = 0.5 * dt;
+  PairSystem s = make_le_cloud(12.0, 10.0, 200, 3.0, 33);
+  s.box.shear_images(0.0, 0.8);
+  RandomStream rng(34);
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.vx[i] = rng.uniform(-4.0, 4.0);
+    s.p.vy[i] = rng.uniform(-4.0, 4.0);
+    s.p.theta[i] = rng.uniform(-3.0, 3.0);
+    s.p.omega[i] = 0.0;
+    s.p.fx[i] = rng.uniform(-50.0, 50.0);
+    s.p.fy[i] = rng.uniform(-50.0, 50.0);
+    s.p.torque[i] = 0.0;
+  }
+  ParticleStore with[3] = {s.p, s.p, s.p}, without[3] = {s.p, s.p, s.p};
+  kick_and_drift<1, true>(with[0], s.box, h, dt);
+  kick_and_drift<1, false>(without[0], s.box, h, dt);
+  kick_and_drift<2, true>(with[1], s.box, h, dt);
+  kick_and_drift<2, false>(without[1], s.box, h, dt);
+  kick<true>(with[2], h);
+  kick<false>(without[2], h);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(with[c].x, without[c].x) << c;
+    EXPECT_EQ(with[c].y, without[c].y) << c;
+    EXPECT_EQ(with[c].vx, without[c].vx) << c;
+    EXPECT_EQ(with[c].vy, without[c].vy) << c;
+    EXPECT_EQ(with[c].fx, without[c].fx) << c;
+    EXPECT_EQ(with[c].omega, without[c].omega) << c;
+    EXPECT_EQ(with[c].theta, without[c].theta) << c;
+    EXPECT_EQ(without[c].theta, s.p.theta) << c;
+    EXPECT_NE(with[c].vx, s.p.vx) << c;  // the translation did move
+  }
+}
+
 }  // namespace
 }  // namespace rheo2d::test

@@ -180,5 +180,49 @@ TEST(Replica, StepsInOneCallEqualStepsTakenOneByOne) {
   EXPECT_TRUE(bit_identical(a.sample(), b.sample()));
 }
 
+
+// Frictionless dry discs have no torque and no spin, so the replica leaves
+// their rotation alone; anything that can exert a torque must still turn
+// them. With Stokes drag (inertial dynamics) and central contacts, each
+// disc's only torque is the rotational drag -zeta_r (omega + gamma_dot / 2):
+// every omega relaxes to the fluid's -gamma_dot / 2 on its own, at the rate
+// zeta_r / I (~ 10 here), so after a time 1.5 (exp(-15) ~ 3e-7) every disc
+// spins at -gamma_dot / 2 to 1e-4. Ellipses turn through their contacts.
+TEST(Replica, RotationIsLeftAloneOnlyWhereNoTorqueActs) {
+  Scene dry = small_scene(0.1);
+  dry.contact.friction = 0.0;
+  Replica a(dry, 3);
+  a.prepare();
+  a.step(500);
+  for (std::size_t i = 0; i < a.state().omega.size(); ++i) ASSERT_EQ(a.state().omega[i], 0.0) << i;
+
+  Scene wet = dry;
+  wet.fluid.kind = FluidKind::stokes;
+  Replica b(wet, 3);
+  b.prepare();
+  b.step(static_cast<std::int64_t>(std::ceil(1.5 / b.time_step())));
+  const ParticleState sb = b.state();
+  const double rate = b.sample().shear_rate;
+  ASSERT_GT(rate, 0.0);
+  int flowing = 0;
+  for (std::size_t i = 0; i < sb.omega.size(); ++i) {
+    if (sb.group[i] != 0) continue;
+    ++flowing;
+    EXPECT_NEAR(sb.omega[i], -0.5 * rate, 1e-4 * rate) << i;
+  }
+  EXPECT_EQ(flowing, wet.cell.n_particles);
+
+  Scene ellipses = dry;
+  ellipses.sizes.shape = ParticleShape::ellipse;
+  ellipses.sizes.aspect_ratio = 2.0;
+  Replica c(ellipses, 3);
+  c.prepare();
+  c.step(200);
+  const ParticleState sc = c.state();
+  int turning = 0;
+  for (std::size_t i = 0; i < sc.omega.size(); ++i) turning += sc.group[i] == 0 && sc.omega[i] != 0.0;
+  EXPECT_GT(turning, ellipses.cell.n_particles / 2);
+}
+
 }  // namespace
 }  // namespace rheo2d
