@@ -327,7 +327,8 @@ def main(argv=None):
     ap.add_argument("--lammps-only", action="store_true",
                     help="prepare with rheo2d and run LAMMPS, skip rheo2d's timed run")
     ap.add_argument("--repeat", type=int, default=1,
-                    help="run each timed run this many times and keep the fastest (a shared machine)")
+                    help="run each timed run this many times, LAMMPS and rheo2d alternating, and keep "
+                         "the fastest of each (a shared machine); the ratio of each round is printed too")
     ap.add_argument("--json", help="write the table as JSON (for tools/plot_throughput.py)")
     ap.add_argument("--dry-run", action="store_true", help="print the parameters and scenes, run nothing")
     g = ap.add_argument_group("scene (LAMMPS units: d_small = 1, area density 1)")
@@ -410,12 +411,21 @@ def main(argv=None):
             cmd = [a.lmp, "-in", shear_lmp, "-log", "lammps.log", "-screen", "none"]
             for k, v in lmp_vars.items():
                 cmd += ["-var", k, str(v)]
-            runs = []
+            # 3, 4: LAMMPS and rheo2d's timed run in rounds, one of each per round, so
+            # that a round's two runs see the same window of a shared machine (its
+            # speed drifts by tens of percent within minutes)
+            runs, reps = [], []
             for k in range(a.repeat):
                 run(cmd, os.path.join(wd, "lammps.stdout"), wd, one_thread_env())
                 runs.append(parse_lammps_log(os.path.join(wd, "lammps.log")))
                 if k == 0:
                     ls = lammps_stress(os.path.join(wd, "lammps_stress.txt"))
+                if a.lammps_only:
+                    continue
+                wall, cpu = run([a.rheo2d, "run", timed_toml, "-o", "timed.h5", "--seed", str(a.seed)],
+                                os.path.join(wd, "timed.log"), wd)
+                reps.append(read_rheo2d(os.path.join(wd, "timed.h5")))
+                reps[-1]["cpu_use_percent"] = 100.0 * cpu / wall  # of the whole process
             all_l = [g["n"] * g["steps"] / g["loop_time_s"] for g in runs]
             lg = runs[int(np.argmax(all_l))]  # the fastest repetition
             lrec = {"code": "lammps", "style": style, "n": lg["n"], "steps": lg["steps"],
@@ -437,13 +447,6 @@ def main(argv=None):
                 print(f"  warning: LAMMPS got {lg['cpu_use_percent']:.0f}% of a core: the machine is busy")
             if a.lammps_only:
                 continue
-            # 4: rheo2d's timed run
-            reps = []
-            for k in range(a.repeat):
-                wall, cpu = run([a.rheo2d, "run", timed_toml, "-o", "timed.h5", "--seed", str(a.seed)],
-                                os.path.join(wd, "timed.log"), wd)
-                reps.append(read_rheo2d(os.path.join(wd, "timed.h5")))
-                reps[-1]["cpu_use_percent"] = 100.0 * cpu / wall  # of the whole process
             all_r = [r["particle_steps"] / r["wall_time_s"] for r in reps]
             rr = reps[int(np.argmax(all_r))]  # the fastest repetition (the physics is the same bits)
             rrec = {"code": "rheo2d", "style": style, "n": n,
@@ -457,12 +460,15 @@ def main(argv=None):
                 if k in rr:
                     rrec[k] = rr[k]
             rrec["ratio_to_lammps"] = rrec["particle_steps_per_second"] / lrec["particle_steps_per_second"]
+            rrec["round_ratios"] = [r / l for r, l in zip(all_r, all_l)]
             results.append(rrec)
             print(f"  rheo2d: {rrec['particle_steps_per_second'] / 1e6:.3f} M particle-steps/s "
                   f"({rr['particle_steps']} particle-steps in {rr['wall_time_s']:.2f} s, {rr['timed']}"
                   + (f", {rr['neighbor_builds']} list builds" if "neighbor_builds" in rr else "") + "), "
                   f"mu = {rr.get('mu', float('nan')):.4f}, P = {rr.get('pressure', float('nan')):.4g}; "
-                  f"ratio {rrec['ratio_to_lammps']:.2f}")
+                  f"ratio {rrec['ratio_to_lammps']:.2f}"
+                  + (f" (best against best; round by round {', '.join(f'{q:.2f}' for q in rrec['round_ratios'])},"
+                     f" median {np.median(rrec['round_ratios']):.2f})" if a.repeat > 1 else ""))
             if rr["cpu_use_percent"] < 90:
                 print(f"  warning: rheo2d got {rr['cpu_use_percent']:.0f}% of a core: the machine is busy")
             if rr["status"] != "complete":
