@@ -428,12 +428,12 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe, bool c
     open_step<true>(h);
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
   advance_and_evaluate(law_now, std::forward<Observer>(observe));
-  if (close && rotation_idle)
-    kick<false>(p, h);
-  else if (close)
-    kick<true>(p, h);
-  else
+  if (!close)
     closing_kick_pending = true;
+  else if (rotation_idle)
+    kick<false>(p, h);
+  else
+    kick<true>(p, h);
   if (!hold_top) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
 }
 
