@@ -6,6 +6,7 @@
 #include <cmath>
 #include <bit>
 #include <cstdint>
+#include <stdexcept>
 #include <type_traits>
 
 #include "box.hpp"
@@ -155,17 +156,27 @@ template <class Law, class Observer>
 // learn, and a mispredicted branch there waits on the loads of j; a branch on
 // the Coulomb cap waits on the whole force. One pass with those branches ran
 // at half this speed from N = 1e4 up (BM_PeerShearStep; see bench/).
+// The filter runs over the list's slots in one flat loop (pair k is
+// (owner[k], neighbor[k])), not particle by particle: a particle's 0 to 6
+// partners end its loop in no pattern either, and while the predictor learns
+// that pattern for a list of 1e3 or 1e4 particles (it is the same for the
+// 100-300 steps between builds), from 1e5 up every particle cost a
+// mispredicted loop exit (BM_PeerContactKernel frictionless at N = 1e5: 62 M
+// particle-evaluations/s flat against 48-51 per particle, equal at 1e3 and 1e4).
 // A particle further than list.span from the periodic edges has no partner
 // across them (PairList): its pairs skip the nearest image, which is the
-// identity for them, so the forces are the same to the bit.
+// identity for them, so the forces are the same to the bit. That branch
+// changes only at the ends of the rows.
 template <class Law, class Observer = NoContactObserver>
 void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
                      const Law& law, Observer&& observe = {}) {
-  const std::size_t n = list.offset.size() - 1;
+  if (!list.owners_indexed())
+    throw std::logic_error("add_pair_forces: the pair list's owners are not indexed (PairList::index_owners)");
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict rad = p.radius.data();
   const std::uint32_t* __restrict nb = list.neighbor.data();
+  const std::uint32_t* __restrict owner = list.owner.data();
   double* __restrict spring = Law::needs_history ? history.spring.data() : nullptr;
   // The band of positions without images (empty when the span reaches across
   // the box; in y unbounded between walls, where nothing wraps).
@@ -173,37 +184,36 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
   const double y_lo = box.periodic_y() ? list.span : -box.ly, y_hi = box.ly - y_lo;
   DiscContactBatch b;
   int m = 0;
-  auto filter = [&](std::size_t i, auto imaged) {
-    const double xi = x[i], yi = y[i], ri = rad[i];
-    for (std::uint32_t k = list.offset[i], kend = list.offset[i + 1]; k < kend; ++k) {
-      const std::uint32_t j = nb[k];
-      double dx = xi - x[j], dy = yi - y[j];
-      if constexpr (decltype(imaged)::value)
-        b.image_vx[m] = box.nearest_image(dx, dy);
-      else
-        b.image_vx[m] = 0.0;
-      const double rsum = ri + rad[j];
-      const bool touching = dx * dx + dy * dy < rsum * rsum;
-      b.i[m] = static_cast<std::uint32_t>(i);
-      b.j[m] = j;
-      if constexpr (Law::needs_history) b.k[m] = k;
-      b.dx[m] = dx;
-      b.dy[m] = dy;
-      // a pair that does not touch forgets its spring (a mask, not a branch)
-      if constexpr (Law::needs_history)
-        spring[k] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(spring[k]) & -std::uint64_t{touching});
-      m += touching;
-      if (m == DiscContactBatch::capacity) {
-        apply_disc_batch(b, m, p, spring, law, observe);
-        m = 0;
-      }
+  auto filter = [&](std::uint32_t k, std::uint32_t i, auto imaged) {
+    const std::uint32_t j = nb[k];
+    double dx = x[i] - x[j], dy = y[i] - y[j];
+    if constexpr (decltype(imaged)::value)
+      b.image_vx[m] = box.nearest_image(dx, dy);
+    else
+      b.image_vx[m] = 0.0;
+    const double rsum = rad[i] + rad[j];
+    const bool touching = dx * dx + dy * dy < rsum * rsum;
+    b.i[m] = i;
+    b.j[m] = j;
+    if constexpr (Law::needs_history) b.k[m] = k;
+    b.dx[m] = dx;
+    b.dy[m] = dy;
+    // a pair that does not touch forgets its spring (a mask, not a branch)
+    if constexpr (Law::needs_history)
+      spring[k] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(spring[k]) & -std::uint64_t{touching});
+    m += touching;
+    if (m == DiscContactBatch::capacity) {
+      apply_disc_batch(b, m, p, spring, law, observe);
+      m = 0;
     }
   };
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::uint32_t slots = static_cast<std::uint32_t>(list.pairs());
+  for (std::uint32_t k = 0; k < slots; ++k) {
+    const std::uint32_t i = owner[k];
     if (x[i] > x_lo && x[i] < x_hi && y[i] > y_lo && y[i] < y_hi)
-      filter(i, std::false_type{});
+      filter(k, i, std::false_type{});
     else
-      filter(i, std::true_type{});
+      filter(k, i, std::true_type{});
   }
   if (m > 0) apply_disc_batch(b, m, p, spring, law, observe);
 }

@@ -144,6 +144,7 @@ void VerletList::build_pairs(const ParticleStore& p, const Box& box) {
     }
     list_.offset[i + 1] = static_cast<std::uint32_t>(list_.neighbor.size());
   }
+  list_.index_owners();
 }
 
 bool VerletList::needs_rebuild(const ParticleStore& p, const Box& box, double strain,
@@ -200,6 +201,7 @@ PairList brute_force_pairs(const ParticleStore& p, const Box& box, double skin) 
     }
     out.offset[i + 1] = static_cast<std::uint32_t>(out.neighbor.size());
   }
+  out.index_owners();
   return out;
 }
 
