@@ -27,7 +27,7 @@ struct PairList {
   std::size_t pairs() const { return neighbor.size(); }
   // Sets `owner` from the rows; whoever fills offset and neighbor calls it.
   void index_owners() {
-    owner.resize(neighbor.size());
+    owner.assign(neighbor.size(), 0);  // (assign grows to the exact size; resize would double)
     for (std::size_t i = 0; i + 1 < offset.size(); ++i)
       for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) owner[k] = static_cast<std::uint32_t>(i);
   }

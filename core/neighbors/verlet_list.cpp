@@ -78,8 +78,13 @@ void VerletList::build_pairs(const ParticleStore& p, const Box& box) {
   for (std::uint32_t k = 0; k < n; ++k) rank[sorted[k]] = k;
 
   list_.offset.assign(n + 1, 0);
+  // Room for the last build's count and 1/16 more (a build differs from the
+  // last by a few pairs in a hundred); the first build grows as it goes.
+  // Trimmed after the build when far too large (the first few), so the list
+  // holds ~4.3 bytes per pair rather than up to twice that.
+  const std::size_t last = list_.neighbor.size();
   list_.neighbor.clear();
-  list_.neighbor.reserve(4 * n);
+  list_.neighbor.reserve(last + last / 16);
   const double* x = p.x.data();
   const double* y = p.y.data();
   const double* r = p.radius.data();
@@ -144,6 +149,7 @@ void VerletList::build_pairs(const ParticleStore& p, const Box& box) {
     }
     list_.offset[i + 1] = static_cast<std::uint32_t>(list_.neighbor.size());
   }
+  if (list_.neighbor.capacity() > list_.neighbor.size() + list_.neighbor.size() / 8) list_.neighbor.shrink_to_fit();
   list_.index_owners();
 }
 
