@@ -5,6 +5,7 @@
 // with and without an affine shear displacement.
 #include <cmath>
 #include <set>
+#include <stdexcept>
 #include <vector>
 
 #include "test_helpers.hpp"
@@ -105,6 +106,12 @@ void expect_list_is_exact(const PairSystem& s, const std::string& what) {
   EXPECT_EQ(listed, reference) << what << ": Verlet list differs from the all-pairs definition";
   EXPECT_EQ(listed, id_pairs(brute_force_pairs(s.p, s.box, skin), s.p))
       << what << ": Verlet list differs from brute_force_pairs";
+  // The disc loop reads pair k as (owner[k], neighbor[k]): the owners must
+  // repeat the rows exactly, after every build (the list grows and is trimmed).
+  const PairList& l = s.list.pairs();
+  ASSERT_EQ(l.owner.size(), l.pairs()) << what;
+  for (std::size_t i = 0; i + 1 < l.offset.size(); ++i)
+    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) ASSERT_EQ(l.owner[k], i) << what << ", slot " << k;
   const PairCensus c = census(s.list.pairs(), s.p, s.box.lx);
   EXPECT_EQ(c.wall_wall, 0) << what;
   EXPECT_GT(c.across_boundary, 0) << what << ": no pair across the periodic boundary was tested";
@@ -122,6 +129,23 @@ TEST(VerletList, MatchesAllPairsForRandomPolydisperseClouds) {
     EXPECT_GT(s.list.cells().rows(), 3) << describe(c);
   }
   EXPECT_EQ(three_column_boxes, 9) << "the narrow boxes must sit at the 3-column minimum";
+}
+
+// A list filled by hand without its owners is refused, not run with stale ones.
+TEST(PairList, DiscLoopRefusesAListWhoseOwnersAreNotIndexed) {
+  PairSystem s = make_cloud(CloudSpec{});
+  PairList l = brute_force_pairs(s.p, s.box, 0.3);
+  ASSERT_GT(l.pairs(), 0u);
+  PairHistory h;
+  h.resize(l.pairs());
+  ContactSpec spec;
+  spec.friction = 0.0;
+  const FrictionlessDiscs law = std::get<FrictionlessDiscs>(select_contact_law(spec, 1.0, 1e-3));
+  EXPECT_NO_THROW(add_pair_forces(s.p, s.box, l, h, law));
+  l.neighbor.push_back(l.neighbor.back());  // a slot added without index_owners()
+  l.offset.back() += 1;
+  h.resize(l.pairs());
+  EXPECT_THROW(add_pair_forces(s.p, s.box, l, h, law), std::logic_error);
 }
 
 TEST(VerletList, MatchesAllPairsAfterRandomMoves) {
