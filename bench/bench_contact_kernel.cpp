@@ -39,7 +39,11 @@ BENCHMARK(BM_ContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->ArgName("
 
 // The same on the LAMMPS comparison's scene (Lees–Edwards, phi = 0.83):
 // about 2/3 of its listed pairs touch, against 1/8 to 1/4 in the walled cell
-// at imposed pressure, and which ones changes fast.
+// at imposed pressure, and which ones changes fast. One fixed configuration
+// per N, so up to 1e4 the predictor learns the list: this is the kernel to
+// compare across N (flat since the pair loop runs over slots, not particles:
+// frictionless 61-64 M particle-evaluations/s at 1e3, 1e4 and 1e5 in one
+// interleaved run, where the loop per particle read 48-51 at 1e5).
 template <class Law>
 void BM_PeerContactKernel(benchmark::State& state) {
   contact_kernel<Law>(state, CellKind::peer);
