@@ -131,7 +131,8 @@ TEST(VerletList, MatchesAllPairsForRandomPolydisperseClouds) {
   EXPECT_EQ(three_column_boxes, 9) << "the narrow boxes must sit at the 3-column minimum";
 }
 
-// A list filled by hand without its owners is refused, not run with stale ones.
+// A list filled by hand whose owners do not cover its slots (index_owners not
+// called after the last slot was added) is refused rather than read past the end.
 TEST(PairList, DiscLoopRefusesAListWhoseOwnersAreNotIndexed) {
   PairSystem s = make_cloud(CloudSpec{});
   PairList l = brute_force_pairs(s.p, s.box, 0.3);
