@@ -23,11 +23,11 @@ struct ShearDrive {
   double shear_rate(double t) const {
     return kind == DriveKind::steady ? steady_rate : oscillation.shear_rate(t);
   }
+  double shear_strain(double t) const {
+    return kind == DriveKind::steady ? steady_rate * t : oscillation.shear_strain(t);
+  }
   double strain(double t) const {
     return kind == DriveKind::steady ? steady_rate * t : oscillation.strain(t);
-  }
-  double accumulated_strain(double t) const {
-    return kind == DriveKind::steady ? steady_rate * t : oscillation.accumulated_strain(t);
   }
   // gamma_dot (steady) or its amplitude gamma_dot0 (oscillatory).
   double rate_scale() const {

@@ -2,10 +2,10 @@
 
 namespace rheo2d {
 
-void PairSystem::rebuild(double strain, double y_bottom, bool keep_history) {
+void PairSystem::rebuild(double shear_strain, double y_bottom, bool keep_history) {
   const bool had_list = !list.pairs().offset.empty() && history.spring.size() == list.pairs().pairs();
   if (keep_history && had_list) parked_.save(list.pairs(), history, p.id.data());
-  list.build(p, box, strain, y_bottom);
+  list.build(p, box, shear_strain, y_bottom);
   if (reorder_every > 0 && builds % reorder_every == 0 && p.n_flowing > 1) {
     // Cell order of the flowing particles (walls keep their fixed ranges).
     std::vector<std::uint32_t> order;
@@ -13,7 +13,7 @@ void PairSystem::rebuild(double strain, double y_bottom, bool keep_history) {
     for (std::uint32_t i : list.cells().sorted())
       if (i < p.n_flowing) order.push_back(i);
     p.permute_flowing(order);
-    list.build(p, box, strain, y_bottom);
+    list.build(p, box, shear_strain, y_bottom);
   }
   ++builds;
   skin_consumed = 0;

@@ -26,19 +26,19 @@ class PairSystem {
   double skin_consumed = 0;  // skin used up since the build by other means (growing radii)
 
   // Rebuild when the affine-corrected displacement test says so.
-  bool rebuild_if_needed(double strain, double y_bottom, bool keep_history) {
-    if (!list.needs_rebuild(p, box, strain, skin_consumed)) return false;
-    rebuild(strain, y_bottom, keep_history);
+  bool rebuild_if_needed(double shear_strain, double y_bottom, bool keep_history) {
+    if (!list.needs_rebuild(p, box, shear_strain, skin_consumed)) return false;
+    rebuild(shear_strain, y_bottom, keep_history);
     return true;
   }
-  void rebuild(double strain, double y_bottom, bool keep_history);
+  void rebuild(double shear_strain, double y_bottom, bool keep_history);
 
-  // `torque` = false leaves the torques as they are (all zero, and nothing
+  // `rotating` = false leaves the torques as they are (all zero, and nothing
   // will add to them: see kick<rotating>).
-  void zero_forces(bool torque = true) {
+  void zero_forces(bool rotating = true) {
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
-    if (torque) std::fill(p.torque.begin(), p.torque.end(), 0.0);
+    if (rotating) std::fill(p.torque.begin(), p.torque.end(), 0.0);
   }
   // Ellipses: the maximiser of the contact function cached per list slot
   // (reset at each build: one cold solve per pair per rebuild).

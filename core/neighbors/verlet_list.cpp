@@ -42,7 +42,7 @@ GrownAxes grown_ellipse_axes(double a, double b, double t) {
   return {std::sqrt(a * a + p), std::sqrt(b * b + q)};
 }
 
-void VerletList::build(const ParticleStore& p, const Box& box, double strain, double y_bottom) {
+void VerletList::build(const ParticleStore& p, const Box& box, double shear_strain, double y_bottom) {
   const std::size_t n = p.size();
   r_max_ = *std::max_element(p.radius.begin(), p.radius.end());
   cells_.build(p.x.data(), p.y.data(), n, box, 2.0 * r_max_ + reach_ + skin_);
@@ -63,7 +63,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double strain, do
     theta_ref_.assign(p.theta.begin(), p.theta.end());
   else
     aligned_vector<double>().swap(theta_ref_);
-  strain_ref_ = strain;
+  strain_ref_ = shear_strain;
   y_bottom_ = y_bottom;
 }
 
@@ -153,10 +153,10 @@ void VerletList::build_pairs(const ParticleStore& p, const Box& box) {
   list_.index_owners();
 }
 
-bool VerletList::needs_rebuild(const ParticleStore& p, const Box& box, double strain,
+bool VerletList::needs_rebuild(const ParticleStore& p, const Box& box, double shear_strain,
                                double consumed) const {
   if (x_ref_.size() != p.size()) return true;
-  const double dg = strain - strain_ref_;
+  const double dg = shear_strain - strain_ref_;
   const double affine_budget = std::abs(dg) * (2.0 * r_max_ + reach_ + skin_) + consumed;
   if (affine_budget >= skin_) return true;
   const double limit = 0.5 * (skin_ - affine_budget);

@@ -5,7 +5,7 @@
 // list nothing more). Wall-wall pairs are never listed.
 //
 // Rebuild test: displacements are measured relative to the affine shear flow
-// (x shifts by strain * (y - y_bot)), so in steady shear the rebuild rate does
+// (x shifts by the signed shear strain gamma times (y - y_bot)), so in steady shear the rebuild rate does
 // not grow with the gap. For a pair not listed at the build, after a strain
 // increment dg and non-affine displacements of at most d_max,
 //   |r_ij| >= (r_i + r_j + skin)(1 - |dg|) - 2 d_max,
@@ -57,12 +57,13 @@ class VerletList {
  public:
   explicit VerletList(double skin = 0.3, double reach = 0.0) : skin_(skin), reach_(reach) {}
 
-  // Builds the list for the current positions; `strain` is the accumulated
-  // strain now and `y_bottom` the height at which the affine flow is zero.
-  void build(const ParticleStore& p, const Box& box, double strain, double y_bottom);
+  // Builds the list for the current positions; `shear_strain` is the signed
+  // gamma now (the affine flow's displacement per height) and `y_bottom` the
+  // height at which the affine flow is zero.
+  void build(const ParticleStore& p, const Box& box, double shear_strain, double y_bottom);
   // `consumed`: skin already used up by other changes since the build (e.g.
   // radii that grew), subtracted from the displacement budget.
-  bool needs_rebuild(const ParticleStore& p, const Box& box, double strain, double consumed = 0) const;
+  bool needs_rebuild(const ParticleStore& p, const Box& box, double shear_strain, double consumed = 0) const;
 
   const PairList& pairs() const { return list_; }
   const CellList& cells() const { return cells_; }

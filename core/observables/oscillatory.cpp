@@ -8,13 +8,13 @@
 
 namespace rheo2d {
 
-double OscillatoryDrive::strain(double t) const { return gamma0 * std::sin(omega * (t - t0)); }
+double OscillatoryDrive::shear_strain(double t) const { return gamma0 * std::sin(omega * (t - t0)); }
 
 double OscillatoryDrive::shear_rate(double t) const {
   return omega * gamma0 * std::cos(omega * (t - t0));
 }
 
-double OscillatoryDrive::accumulated_strain(double t) const {
+double OscillatoryDrive::strain(double t) const {
   if (!(t > t0)) return 0.0;
   // |gamma| rises to gamma0 and falls back in every half period (2 gamma0
   // each); within the current half period psi in [0, pi) the path so far is

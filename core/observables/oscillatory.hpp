@@ -40,10 +40,10 @@ struct OscillatoryDrive {
 
   double period() const { return 2.0 * std::numbers::pi / omega; }
   double shear_rate_amplitude() const { return omega * gamma0; }
-  double strain(double t) const;
+  double shear_strain(double t) const;  // gamma(t) = gamma0 sin(omega (t - t0)), signed
   double shear_rate(double t) const;
   // Gamma(t) = int_{t0}^{t} |gamma_dot| dt, exactly (4 gamma0 per period); 0 before t0.
-  double accumulated_strain(double t) const;
+  double strain(double t) const;
 };
 
 // Which periods count. A period is used when it starts after both thresholds

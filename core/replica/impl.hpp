@@ -80,10 +80,10 @@ struct Replica::Impl {
   // --- stepping's bookkeeping ------------------------------------------------------
   bool forces_valid = false;          // the forces are those of the current state
   bool closing_kick_pending = false;  // step_inertial: the last step's closing half-kick is still to come
-  // step_inertial: no torque can arise and nothing spins, so the rotational
-  // degrees of freedom are left alone (kick<rotating>); decided whenever the
-  // forces are evaluated from scratch, which every change of phase does.
-  bool rotation_idle = false;
+  // step_inertial integrates the rotational degrees of freedom (kick<rotating>)
+  // unless no torque can arise and nothing spins; decided whenever the forces
+  // are evaluated from scratch, which every change of phase does.
+  bool rotating = true;
   ResistanceSolver resistance;
   bool recording = false;                   // this step records its pair forces for a sample
   std::vector<ContactRecord> contacts;      // contact forces of the recorded step
@@ -131,11 +131,10 @@ struct Replica::Impl {
   template <class Law, class Observer>
   void evaluate_moved(const Law& law, Observer&& observe);
   void advance_clock();
-  template <bool rotating>
+  template <bool Rotating>
   void open_step(double h);
   template <class Law>
-  bool torque_free() const;
-  bool spinning() const;
+  bool rotates() const;
   void check_health() const;
   bool health_due(std::int64_t step) const {
     return scene.integration.health_every > 0 && step % scene.integration.health_every == 0;

@@ -17,28 +17,27 @@ namespace rheo2d {
 // iterations and no physics.
 constexpr double kLubricationTolerance = 1e-8;
 
-// No torque can arise: central forces on discs, and no damping or explicit
-// fluid force (both act on the spin).
+// Whether the rotational degrees of freedom need integrating: unless no
+// torque can arise (central forces on discs, and no damping or explicit fluid
+// force, both of which act on the spin) and nothing spins.
 template <class Law>
-bool Replica::Impl::torque_free() const {
+bool Replica::Impl::rotates() const {
   const bool fluid_force = with_fluid && !overdamped && !preparing();
-  return Law::central && !sys.p.ellipses && damping == 0 && !fluid_force;
-}
-
-bool Replica::Impl::spinning() const {
+  const bool torque_free = Law::central && !sys.p.ellipses && damping == 0 && !fluid_force;
   const auto& p = sys.p;
-  return std::any_of(p.omega.begin(), p.omega.begin() + static_cast<std::ptrdiff_t>(p.n_flowing),
-                     [](double w) { return w != 0.0; });
+  const bool spinning = std::any_of(p.omega.begin(), p.omega.begin() + static_cast<std::ptrdiff_t>(p.n_flowing),
+                                    [](double w) { return w != 0.0; });
+  return !torque_free || spinning;
 }
 
 // The opening half-kick and the drift, fused with the last step's pending
 // closing half-kick (the same forces) when there is one.
-template <bool rotating>
+template <bool Rotating>
 void Replica::Impl::open_step(double h) {
   if (closing_kick_pending)
-    kick_and_drift<2, rotating>(sys.p, sys.box, h, dt);
+    kick_and_drift<2, Rotating>(sys.p, sys.box, h, dt);
   else
-    kick_and_drift<1, rotating>(sys.p, sys.box, h, dt);
+    kick_and_drift<1, Rotating>(sys.p, sys.box, h, dt);
   closing_kick_pending = false;
 }
 
@@ -56,7 +55,7 @@ void Replica::Impl::add_lubrication(ParticleStore& p, const Box& box, const Pair
 template <class Law, class Observer>
 void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   auto& p = sys.p;
-  sys.zero_forces(!rotation_idle);
+  sys.zero_forces(rotating);
   sys.add_contact_forces(law_now, std::forward<Observer>(observe));
   add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
   if (with_fluid && !overdamped && !preparing()) {
@@ -71,7 +70,7 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
 // rebuilt (the first step, and after prepare() changes phase).
 template <class Law>
 void Replica::Impl::evaluate_from_scratch(const Law& law_now) {
-  rotation_idle = false;  // every torque zeroed, set again by step_inertial
+  rotating = true;  // every torque zeroed, decided again by step_inertial
   if (lees_edwards) sys.box.shear_images(0.0, clock.shear_rate);  // the images move with the drive's rate now
   walls.place(sys.p, sys.box, clock.shear_rate * walls.gap());
   sys.rebuild(clock.shear_strain, walls.y_bottom, Law::needs_history);
@@ -125,12 +124,12 @@ void Replica::Impl::advance_clock() {
     if (lees_edwards) sys.box.shear_images(clock.shear_rate * dt, clock.shear_rate);
   } else {
     clock.time += dt;
-    const double next = drive.strain(clock.time);
+    const double next = drive.shear_strain(clock.time);
     walls.x_shift += (next - clock.shear_strain) * gap;
     clock.shear_rate = drive.shear_rate(clock.time);
     if (lees_edwards) sys.box.shear_images(next - clock.shear_strain, clock.shear_rate);
     clock.shear_strain = next;
-    clock.strain = drive.accumulated_strain(clock.time);
+    clock.strain = drive.strain(clock.time);
   }
 }
 
@@ -155,7 +154,7 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe, bool c
   const double wall_drag = damping * walls.mass_top;
   if (!forces_valid) {
     evaluate_from_scratch(law_now);
-    rotation_idle = torque_free<Law>() && !spinning();
+    rotating = rotates<Law>();
     forces_valid = true;
   }
   // The wall's opening half-kick needs only the force collected at t, so it
@@ -163,17 +162,17 @@ void Replica::Impl::step_inertial(const Law& law_now, Observer&& observe, bool c
   // (advance_wall_and_clock).
   if (!hold_top()) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
   advance_wall_and_clock();
-  if (rotation_idle)
-    open_step<false>(h);
-  else
+  if (rotating)
     open_step<true>(h);
+  else
+    open_step<false>(h);
   evaluate_moved(law_now, std::forward<Observer>(observe));
   if (!close)
     closing_kick_pending = true;
-  else if (rotation_idle)
-    kick<false>(p, h);
-  else
+  else if (rotating)
     kick<true>(p, h);
+  else
+    kick<false>(p, h);
   if (!hold_top()) walls.vy_top += h * (walls.net_force_y(lx) - wall_drag * walls.vy_top) / walls.mass_top;
 }
 

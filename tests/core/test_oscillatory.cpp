@@ -277,7 +277,7 @@ TEST(Oscillatory, SamplingStartIsHonoured) {
   EXPECT_NEAR(by_strain.periods.front().accumulated_strain, 10.0, 1e-12);
   for (const auto& p : by_strain.periods) {
     EXPECT_GE(p.accumulated_strain, 10.0 - 1e-12);
-    EXPECT_NEAR(p.accumulated_strain, kDrive.accumulated_strain(p.t_start), 1e-9);
+    EXPECT_NEAR(p.accumulated_strain, kDrive.strain(p.t_start), 1e-9);
   }
   o.min_periods = 27;
   const auto both = analyse(s, kDrive, o);
@@ -292,9 +292,9 @@ TEST(Oscillatory, SamplingStartIsHonoured) {
 // against a fine trapezoid (1e6 steps: error O(h^2) ~ 1e-12, kinks included).
 TEST(Oscillatory, AccumulatedStrainOfTheDrive) {
   const OscillatoryDrive d{0.25, 2.0, 1.5};
-  EXPECT_EQ(d.accumulated_strain(1.0), 0.0);
+  EXPECT_EQ(d.strain(1.0), 0.0);
   for (int k = 0; k <= 12; ++k)
-    EXPECT_NEAR(d.accumulated_strain(d.t0 + k * d.period()), 4 * 0.25 * k, 1e-12);
+    EXPECT_NEAR(d.strain(d.t0 + k * d.period()), 4 * 0.25 * k, 1e-12);
   for (double t_end : {1.9, 2.6, 4.0, 7.77}) {
     const int n = 1000000;
     const double h = (t_end - d.t0) / n;
@@ -302,9 +302,9 @@ TEST(Oscillatory, AccumulatedStrainOfTheDrive) {
     for (int i = 0; i < n; ++i)
       sum += 0.5 * h *
              (std::abs(d.shear_rate(d.t0 + i * h)) + std::abs(d.shear_rate(d.t0 + (i + 1) * h)));
-    EXPECT_NEAR(d.accumulated_strain(t_end), sum, 1e-9) << t_end;
+    EXPECT_NEAR(d.strain(t_end), sum, 1e-9) << t_end;
     // gamma_dot is the derivative of gamma.
-    EXPECT_NEAR((d.strain(t_end + 1e-6) - d.strain(t_end - 1e-6)) / 2e-6, d.shear_rate(t_end),
+    EXPECT_NEAR((d.shear_strain(t_end + 1e-6) - d.shear_strain(t_end - 1e-6)) / 2e-6, d.shear_rate(t_end),
                 1e-8);
   }
 }
