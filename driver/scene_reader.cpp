@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -25,6 +24,7 @@
 #include <tuple>
 
 #include "stability.hpp"
+#include "text_format.hpp"
 #include "time_step.hpp"
 
 namespace rheo2d {
@@ -57,104 +57,6 @@ SceneValidationError::SceneValidationError(std::vector<SceneError> errs)
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
-
-// ---------------------------------------------------------------------------
-// Numbers and strings as text
-
-// Shortest text that reads back to the same double, with the exponent written
-// the way people write it (1e8, not 1e+08).
-std::string pretty(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  const auto e = s.find('e');
-  if (e != std::string::npos) {
-    std::string mant = s.substr(0, e), exp = s.substr(e + 1);
-    bool neg = false;
-    if (!exp.empty() && (exp[0] == '+' || exp[0] == '-')) {
-      neg = exp[0] == '-';
-      exp.erase(0, 1);
-    }
-    exp.erase(0, std::min(exp.find_first_not_of('0'), exp.size() - 1));
-    s = mant + "e" + (neg ? "-" : "") + exp;
-  }
-  return s;
-}
-
-// A TOML float literal: an integral value needs ".0" or it reads as an integer.
-std::string toml_float(double v) {
-  std::string s = pretty(v);
-  if (s.find_first_of(".en") == std::string::npos) s += ".0";
-  return s;
-}
-
-// v to `digits` significant digits, for quantities shown for information.
-std::string sig(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
-// v rounded to `digits` significant digits towards the allowed side, so a
-// limit we print is one the user can paste back and still be inside it.
-std::string round_digits(double v, int digits, bool up) {
-  if (!(v > 0) || !std::isfinite(v)) return pretty(v);
-  const int e = static_cast<int>(std::floor(std::log10(v)));
-  const double scale = std::pow(10.0, digits - 1 - e);
-  double k = up ? std::ceil(v * scale) : std::floor(v * scale);
-  // v * scale and k / scale each round; step once more if that crossed v.
-  if (up && k / scale < v) k += 1;
-  if (!up && k / scale > v) k -= 1;
-  return sig(k / scale, digits);
-}
-std::string floor_digits(double v, int digits) { return round_digits(v, digits, false); }
-std::string ceil_digits(double v, int digits) { return round_digits(v, digits, true); }
-
-std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04X", c);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out + "\"";
-}
-
-// What the user wrote, for messages: the type and the value.
-std::string describe(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::string: {
-      std::string_view s = n.as_string()->get();
-      std::string shown = toml_string(s.size() > 40 ? s.substr(0, 40) : s);
-      if (s.size() > 40) shown.insert(shown.size() - 1, "...");
-      return "string " + shown;
-    }
-    case toml::node_type::integer: return "integer " + std::to_string(n.as_integer()->get());
-    case toml::node_type::floating_point: return "float " + toml_float(n.as_floating_point()->get());
-    case toml::node_type::boolean: return n.as_boolean()->get() ? "boolean true" : "boolean false";
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
-  }
-}
 
 // ---------------------------------------------------------------------------
 // Did-you-mean
@@ -922,16 +824,6 @@ SceneCheck check_scene_table(const toml::table& root, const std::string& source_
 
 std::optional<std::string> did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
   return nearest(word, candidates);
-}
-
-std::string toml_literal(const toml::node& value) {
-  switch (value.type()) {
-    case toml::node_type::string: return toml_string(value.as_string()->get());
-    case toml::node_type::integer: return std::to_string(value.as_integer()->get());
-    case toml::node_type::floating_point: return toml_float(value.as_floating_point()->get());
-    case toml::node_type::boolean: return value.as_boolean()->get() ? "true" : "false";
-    default: return describe(value);
-  }
 }
 
 }  // namespace rheo2d

@@ -71,10 +71,4 @@ SceneCheck check_scene_table(const toml::table& root, const std::string& source_
 // word's length, 1 to 3 edits), else nothing.
 std::optional<std::string> did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
-// A value as a TOML literal, as scene_to_toml writes it: integers in decimal,
-// floats in shortest round-trip form with a decimal point or exponent (1.0,
-// 0.01, 1e8), strings quoted and escaped, booleans; anything else described
-// ("an array", "a table").
-std::string toml_literal(const toml::node& value);
-
 }  // namespace rheo2d

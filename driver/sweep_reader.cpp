@@ -21,6 +21,7 @@
 #include "seeds.hpp"
 #include "size_distribution.hpp"
 #include "drive.hpp"
+#include "text_format.hpp"
 #include "time_step.hpp"
 
 namespace rheo2d {
@@ -52,17 +53,6 @@ std::string join(const std::vector<std::string>& v, std::string_view sep) {
     s += x;
   }
   return s;
-}
-
-// What the user wrote, for messages: "integer 2", "string \"x\"", "an array".
-std::string described(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::string: return "string " + toml_literal(n);
-    case toml::node_type::integer: return "integer " + toml_literal(n);
-    case toml::node_type::floating_point: return "float " + toml_literal(n);
-    case toml::node_type::boolean: return "boolean " + toml_literal(n);
-    default: return toml_literal(n);
-  }
 }
 
 // One value a point sets, as written in the sweep file.
@@ -208,7 +198,7 @@ class SweepParser {
       if (key == "sweep") {
         sweep_tbl_ = node.as_table();
         if (!sweep_tbl_)
-          error(pos_of(node.source()), key, "'sweep' must be a table ([sweep] with keys below it), got " + described(node));
+          error(pos_of(node.source()), key, "'sweep' must be a table ([sweep] with keys below it), got " + describe(node));
         else
           sweep_pos_ = pos_of(node.source());
         continue;
@@ -219,7 +209,7 @@ class SweepParser {
         if (!inline_scene_)
           error(scene_table_pos_, key,
                 "'scene' at the top level must be a table ([scene] with the base scene's keys below it), got " +
-                    described(node) + "; to name a scene file write scene = \"file.toml\" in [sweep]");
+                    describe(node) + "; to name a scene file write scene = \"file.toml\" in [sweep]");
         continue;
       }
       std::string msg = node.is_table() ? "unknown table [" + key + "]" : "unknown key " + ticked(key) + " at the top level";
@@ -264,7 +254,7 @@ class SweepParser {
     const std::string q = ticked(key);
     const auto* i = n.as_integer();
     if (!i) {
-      std::string msg = q + " must be an integer, got " + described(n);
+      std::string msg = q + " must be an integer, got " + describe(n);
       if (const auto* f = n.as_floating_point(); f && std::isfinite(f->get()) && f->get() == std::trunc(f->get()))
         msg += " (write it without a decimal point or exponent, e.g. " + std::to_string(std::llround(f->get())) + ")";
       error(pos_of(n.source()), "sweep." + key, msg);
@@ -286,7 +276,7 @@ class SweepParser {
       const Pos p = pos_of(node.source());
       if (key == "name") {
         const auto* s = node.as_string();
-        if (!s) error(p, "sweep.name", "'name' must be a string, got " + described(node));
+        if (!s) error(p, "sweep.name", "'name' must be a string, got " + describe(node));
         else if (s->get().empty()) error(p, "sweep.name", "'name' must not be empty");
         else sweep.name = s->get();
       } else if (key == "seed") {
@@ -307,7 +297,7 @@ class SweepParser {
           error(p, "sweep.scene",
                 node.is_string() ? std::string("'scene' must not be empty: name the base scene file")
                                  : "'scene' must be a string (the base scene file, relative to this file), got " +
-                                       described(node));
+                                       describe(node));
         }
       } else if (key == "axis") {
         read_axes(node);
@@ -362,7 +352,7 @@ class SweepParser {
     if (!arr || !arr->is_array_of_tables() || arr->empty()) {
       error(pos_of(node.source()), "sweep.axis",
             "'axis' must be a list of tables, each with key and values: write [[sweep.axis]] sections, got " +
-                described(node));
+                describe(node));
       return;
     }
     static const std::vector<std::string> known{"key", "values"};
@@ -388,7 +378,7 @@ class SweepParser {
             key_ok = true;
           }
         } else {
-          error(axis.key_pos, label + ".key", "'key' must be a string (a dotted scene key), got " + described(*k));
+          error(axis.key_pos, label + ".key", "'key' must be a string (a dotted scene key), got " + describe(*k));
         }
       } else {
         error(axis.key_pos, label, "axis without 'key': name the scene key it sweeps, e.g. key = \"drive.inertial_number\"");
@@ -398,7 +388,7 @@ class SweepParser {
         const auto* values = v->as_array();
         if (!values) {
           error(pos_of(v->source()), label + ".values",
-                "'values' must be an array of values, e.g. values = [0.1, 0.2], got " + described(*v));
+                "'values' must be an array of values, e.g. values = [0.1, 0.2], got " + describe(*v));
         } else if (values->empty()) {
           error(pos_of(v->source()), label + ".values",
                 "'values' is empty: an axis needs at least one value (the grid would have no points)");
@@ -457,7 +447,7 @@ class SweepParser {
     const auto* arr = node.as_array();
     if (!arr || !arr->is_array_of_tables() || arr->empty()) {
       error(pos_of(node.source()), "sweep.point",
-            "'point' must be a list of tables of scene keys: write [[sweep.point]] sections, got " + described(node));
+            "'point' must be a list of tables of scene keys: write [[sweep.point]] sections, got " + describe(node));
       return;
     }
     for (std::size_t i = 0; i < arr->size(); ++i) {
@@ -847,12 +837,6 @@ std::string read_text(const std::string& path) {
   text << in.rdbuf();
   if (in.bad()) throw SceneValidationError({{path, 0, 0, "", "cannot read the sweep file"}});
   return text.str();
-}
-
-std::string sig(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
 }
 
 }  // namespace
