@@ -23,6 +23,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "fluid/lubrication.hpp"
 #include "stability.hpp"
 #include "text_format.hpp"
 #include "time_step.hpp"
@@ -589,9 +590,12 @@ class SceneReader {
     // The cell list needs at least three cells across the periodic direction,
     // each at least one interaction range (largest diameter + skin) wide.
     if (ok({"sizes", "integration.skin", "cell.width", "fluid"})) {
-      // Lubrication lists pairs up to its reach beyond contact (d/2 - delta).
+      // Lubrication lists pairs up to its reach beyond contact, core's
+      // lubrication_reach (the kernel's list uses the same function). Discs
+      // only: lubricated ellipses are refused above, and their reach would be
+      // taken at the bounding diameter 2 a_big, not at d_big.
       const double reach = s.fluid.kind == FluidKind::stokes && s.fluid.lubrication && s.sizes.shape == ParticleShape::disc
-                               ? std::max(0.0, 0.5 * d.d_big - s.fluid.lubrication_regularisation)
+                               ? lubrication_reach({s.fluid.viscosity, s.fluid.lubrication_regularisation}, d.d_big)
                                : 0.0;
       // The bound is a rule of thumb, so round-off in d_big must not reject a
       // width equal to it as written (3 (37/30 + 0.3) = 4.6 for the defaults).
