@@ -23,3 +23,9 @@ endif()
 # The command tests run the program itself: build it with them.
 add_dependencies(test_driver rheo2d)
 rheo2d_test_folder(physics physics)
+# The architecture map (README.md's folders, docs/architecture.md's files)
+# names every file under core/, parallel/ and driver/.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME ArchitectureMap
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture_map.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(ArchitectureMap PROPERTIES LABELS unit)
