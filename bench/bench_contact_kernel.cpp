@@ -41,9 +41,8 @@ BENCHMARK(BM_ContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->ArgName("
 // about 2/3 of its listed pairs touch, against 1/8 to 1/4 in the walled cell
 // at imposed pressure, and which ones changes fast. One fixed configuration
 // per N, so up to 1e4 the predictor learns the list: this is the kernel to
-// compare across N (flat since the pair loop runs over slots, not particles:
-// frictionless 61-64 M particle-evaluations/s at 1e3, 1e4 and 1e5 in one
-// interleaved run, where the loop per particle read 48-51 at 1e5).
+// compare across N (it should be flat in N: the pair loop runs over the list's
+// slots, not particle by particle; docs/performance.md).
 template <class Law>
 void BM_PeerContactKernel(benchmark::State& state) {
   contact_kernel<Law>(state, CellKind::peer);
@@ -58,12 +57,7 @@ BENCHMARK(BM_PeerContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->Arg(1
 // than a large one (BM_ContactKernel N = 1000 against 10000), and in a run
 // too if the pattern changes little from step to step. Cycling through
 // a few configurations that still fit in L2 shows how much of that is the
-// predictor. Measured with the one-pass loop that branched on touching
-// (before the two-stage batch; one run, 2 vCPUs shared with a sweep): frictional
-// 102 M particle-evaluations/s with one configuration, 93 with eight, against
-// 101 at N = 1000 and 60 at N = 10000 in BM_ContactKernel: the predictor
-// is a small part of the gap, the rest is the data (1.2 MB at N = 1e4)
-// leaving L2. Run:
+// predictor and how much the data (1.2 MB at N = 1e4) leaving L2. Run:
 //   build/release/bench/rheo2d_bench --benchmark_filter=ContactKernelCycling
 template <class Law>
 void BM_ContactKernelCycling(benchmark::State& state) {

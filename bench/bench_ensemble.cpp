@@ -2,11 +2,9 @@
 // each, already prepared) stepped as scheduler tasks on 1 and 2 threads. The
 // ratio of the two rates is the sweep's scaling. Replicas of different seeds
 // cost different amounts (their contacts and rebuilds differ), so with as
-// many replicas as threads the ratio measured the slowest replica's share,
-// not the scaling: with 2 replicas it read 1.58x on a quiet machine where two
-// processes each ran the kernel at full speed; a sweep has many tasks per
-// thread, as here. Measured (quiet machine, medians of 3): 60.4 and 111.0 M
-// particle-steps/s, 1.84x; with 8 copies of one seed (no imbalance) 1.87x.
+// many replicas as threads the ratio would measure the slowest replica's
+// share, not the scaling; a sweep has many tasks per thread, as here. Two
+// single-threaded processes bound what the machine allows (docs/performance.md).
 // Run:
 //   build/release/bench/rheo2d_bench --benchmark_filter=Ensemble
 #include <benchmark/benchmark.h>

@@ -3,8 +3,8 @@
 // reference positions, contact history and the history parked across
 // rebuilds — as glibc counts it: mallinfo2().uordblks (heap bytes in use)
 // plus hblkhd (blocks too large for the heap, mmapped: arrays of 10^5
-// doubles are), capacity slack included. Target (issue 6): <= 300 B for
-// frictional discs.
+// doubles are), capacity slack included. The budget: <= 300 B per frictional
+// disc.
 // One iteration each (the preparation dominates). Run:
 //   build/release/bench/rheo2d_bench --benchmark_filter=MemoryPerParticle
 #include <benchmark/benchmark.h>

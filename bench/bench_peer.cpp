@@ -29,7 +29,7 @@ BENCHMARK(BM_PeerShearStep)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 
-// The skin tuned by measurement: the peer scene at N = 10^4 with skins from
+// The skin: the peer scene at N = 10^4 with skins from
 // 0.1 to 0.5 <d> (the comparison itself uses LAMMPS's 0.25 <d> = 0.3 d_small).
 // A thin skin lists fewer pairs but rebuilds more often.
 void BM_PeerSkin(benchmark::State& state) {

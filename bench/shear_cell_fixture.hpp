@@ -17,7 +17,7 @@
 
 namespace rheo2d::bench {
 
-// The issue-2 benchmark scene: bidisperse (1 : 1.4, 50:50 by area) frictional
+// The walled benchmark cell: bidisperse (1 : 1.4, 50:50 by area) frictional
 // discs, k_n/P = 1e4, e = 0.1, dt = t_c/50, I = 0.1, cell about square.
 inline Scene dense_shear_scene(int n, double friction) {
   Scene s;
@@ -55,7 +55,7 @@ inline Scene dense_ellipse_scene(int n, double friction) {
   return s;
 }
 
-// The LAMMPS comparison's scene (issue 6, tools/peer/): a square Lees–Edwards
+// The LAMMPS comparison's scene (tools/peer/, docs/peer-comparison.md): a square Lees–Edwards
 // box of bidisperse discs d = 1 and 1.4 (50:50 by number) at phi = 0.83,
 // k_n = 1e4, k_t = k_n / 2, e = 0.1, dt = t_c / 50 of the small pair, skin
 // 0.3 d_small, shear rate 0.1 in units where d_small = 1 and rho = 1. Here

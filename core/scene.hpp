@@ -76,13 +76,12 @@ struct WallSpec {
   double top_mass_factor = 1.0;  // top-wall mass / mass of its own row of particles (inertial)
   // Overdamped: the top wall moves in y at v = (F_y - P L_x) / xi with
   // xi = drag_factor * (sum of its particles' Stokes force coefficients).
-  // It must relax faster than the flow (at 1, a wall left without contacts
-  // after a reversal moves at P / K_F, ~25 times slower than the shear
-  // velocity gamma_dot0 H of a small-amplitude oscillation at J' = 0.1, and
-  // the wall pressure swings between 0 and 2.4 P; at 0.1 between 0.35 and
-  // 1.7, with J' measured within 25 % of the set value) but stay stable: its
-  // contact mode relaxes at ~1.5 k_n n_top / xi, which bounds the step
-  // (time_step.hpp). 0.02 is already unstable at dt = t_v / 20.
+  // It must relax faster than the flow: a wall left without contacts after a
+  // reversal moves at P / (drag_factor K_F), at drag_factor = 1 ~25 times slower
+  // than the shear velocity gamma_dot0 H of a small-amplitude oscillation at
+  // J' = 0.1. It must also stay stable: its contact mode relaxes at
+  // ~1.5 k_n n_top / xi, which bounds the step (time_step.hpp). 0.1 does both
+  // at the default step; the numbers are in docs/scene-reference.md [walls].
   double drag_factor = 0.1;
   bool operator==(const WallSpec&) const = default;
 };

@@ -142,9 +142,9 @@ EllipseContact ellipse_contact(const OrientedEllipse& ei, const OrientedEllipse&
   // The state at the accepted lambda by a second-order Taylor update of the
   // last evaluation, w + step w' + step^2/2 w'' with
   // w'' = -2 C^{-1} (M_j - M_i) w': its error O(step^3) < 1e-21 is far below
-  // round-off, and it reuses C and 1/det C (no new division: ~8 % of the
-  // cached call). Re-evaluated only if the iteration cap stopped it
-  // unconverged (not reached in practice).
+  // round-off, and it reuses C and 1/det C (no new division). Re-evaluated
+  // only if the iteration cap stopped it unconverged (not reached in
+  // practice).
   if (converged) {
     const Eigen::Vector2d d2w = -2.0 * solve(c, inv_det, mul(mj, dw) - mul(mi, dw));
     s = state_from(mi, mj, s.w + step * (dw + 0.5 * step * d2w));

@@ -47,15 +47,15 @@
 // bisection stops when the bracket is narrower than 1e-14. The result is then
 // evaluated at the accepted lambda by a second-order Taylor step from the last
 // iterate (w + dl w' + dl^2/2 w'', w'' = -2 C^{-1}(M_j - M_i) w', error
-// O(dl^3) < 1e-21) instead of a fresh solve: it reuses C and 1/det C and saves
-// ~8 % of a cached call; a first-order step would cost 1e-13 in s and n.
+// O(dl^3) < 1e-21) instead of a fresh solve: it reuses C and 1/det C (no new
+// division); a first-order step would cost 1e-13 in s and n.
 //   Starting guess: a cached lambda from the previous step (pass the returned
 // `lambda`; for the swapped pair pass 1 - lambda). Anything outside (0, 1)
 // (the default kEllipseLambdaAuto) selects the shape-aware guess
 // lambda0 = h_i / (h_i + h_j), h_k = sqrt(u^T M_k u) (the supports along u
 // instead of along n, see the root above), which is the exact
 // lambda* = r_i / (r_i + r_j) of two discs (one iteration then confirms it).
-// Measured iterations (tests, bench): from the automatic guess 4.5 mean, 12 at
+// Iterations (tests, bench): from the automatic guess 4.5 on average, 12 at
 // most (alpha <= 10; 19 at alpha = 100); from a cached lambda, 1 if it moved
 // less than 1e-7, 2 for a DEM-sized step, 3 for steps of 1e-3 in lambda.
 //

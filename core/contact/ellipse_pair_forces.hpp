@@ -24,9 +24,8 @@
 // v* comes from the PW solve (the contact test, whose maximiser lambda is
 // cached per list slot): its direction C^-1 r is the starting point of
 // Newton's iteration on the angle of v (mt_eval, mt_solve), which from there
-// needs at most one step before the accepted one for 97 % of the contacts of
-// the benchmark cell (the PW direction is within ~ delta tan(beta) /
-// (R_i + R_j) of v*).
+// nearly always needs at most one step before the accepted one (the PW
+// direction is within ~ delta tan(beta) / (R_i + R_j) of v*).
 // The normal dashpot uses the contact point's mass along n,
 // 1/m_n = 1/m_i + 1/m_j + l_i^2/I_i + l_j^2/I_j with l = (c - x) x n (the
 // levers of the normal force), so that an oblique collision restitutes e; the
@@ -62,16 +61,14 @@ namespace rheo2d {
 // The Newton-step tolerance of the force loop's solver (pw_solve: Newton
 // steps with Chebyshev's second-order correction, so the error left after an
 // accepted step of size h is O(h^3)): a step below 1e-4 leaves lambda within
-// 1e-10 of lambda* (measured: <= 8e-11 over 4e5 random pairs with alpha <= 10,
-// from cached guesses off by up to 3e-4 and from the cold guess; the plain
-// Newton iteration with a 1e-5 tolerance left 6e-10). The contact decision
-// (s < 1) is then exact to round-off, and the PW direction the depth's
-// iteration starts from is within ~1e-10 of the PW normal (the depth itself
-// does not depend on it: mt_solve converges to the same minimiser to
-// kMtForceTolerance). From a cached lambda (a DEM step moves lambda*
-// by ~1e-5) that is one step: 1.01 measured in the benchmark cell (the plain
-// Newton iteration with 1e-5 took 1.25, and the second step of a quarter of
-// the pairs is a branch no predictor gets right).
+// 1e-10 of lambda* (<= 8e-11 over 4e5 random pairs with alpha <= 10, from
+// cached guesses off by up to 3e-4 and from the cold guess). The contact
+// decision (s < 1) is then exact to round-off, and the PW direction the
+// depth's iteration starts from is within ~1e-10 of the PW normal (the depth
+// itself does not depend on it: mt_solve converges to the same minimiser to
+// kMtForceTolerance). From a cached lambda (a DEM step moves lambda* by
+// ~1e-5) that is one step for nearly every pair: a second step, taken by some
+// pairs and not others, would be a branch no predictor gets right.
 inline constexpr double kForceNewtonTolerance = 1e-4;
 
 // What the contact law needs of one overlapping pair: the normal n = -v*,
@@ -138,27 +135,15 @@ struct EllipseScratch {
 // lambda: one cached maximiser per list slot (kEllipseLambdaAuto when unknown).
 // Three passes. The first runs over the list and keeps the pairs whose
 // bounding circles overlap and whose cached lambda does not prove them apart
-// (pw_apart_at: no Newton step, no division; in the benchmark cell it rejects
-// 0.84 of the 2.49 listed pairs per particle whose bounding circles overlap,
-// and every candidate it keeps touches; with the bounding-circle list of
-// before the oriented one (neighbors/verlet_list.hpp) it was 2.6 of 4.2). The second solves those and places their
-// contacts, two at a time in SSE2 lanes, back to back: their dependency
-// chains (a division, then square roots and divisions) overlap instead of
-// each waiting behind the branches of the list pairs between them. The third
-// applies the contact law. Measured on the benchmark cell sheared to a strain
-// of 2 (N = 1000, alpha = 3, bench/bench_ellipse_contact.cpp
-// BM_EllipseForceKernel, ns per particle): one loop 123, the three passes
-// 108, with the second in lanes 88 (of which the list and bounding circles
-// 20, the test at the cached lambda 18, the second pass 32, the law 15;
-// the oriented list then brought it to 75);
-// splitting the first pass in two (bounding circles branch-free, then the
-// test in lanes) was slower. The depth's iteration in the second pass (the
-// PW direction, two evaluations of f with their square roots and divisions,
-// two Newton steps) doubles the kernel: 77 -> 148 ns per particle at a
-// strain of 2, 38 -> 57 at 0.2 (CPU time, old and new alternated in one
-// window on a loaded machine). In that cell 37 % of the candidates are
-// converged at the PW direction (one evaluation), 60 % after one Newton step,
-// and 3.5 % go to solve_one.
+// (pw_apart_at: no Newton step, no division), so the expensive solve runs
+// only on pairs that nearly all touch. The second solves those and places
+// their contacts (the PW maximiser, then the depth from the PW direction:
+// two evaluations, two Newton steps), two at a time in SSE2 lanes, back to back:
+// their dependency chains (a division, then square roots and divisions)
+// overlap instead of each waiting behind the branches of the list pairs
+// between them; a lane not converged by then goes to solve_one. The third
+// applies the contact law. The cost of each pass (BM_EllipseForceKernel):
+// docs/performance.md.
 template <class Law, class Observer = NoContactObserver>
 void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
                              aligned_vector<double>& lambda, EllipseScratch& scratch, const Law& law,

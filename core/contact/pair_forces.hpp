@@ -81,8 +81,8 @@ struct DiscContactBatch {
 // the forces onto both particles, the springs back into their slots and the
 // observer. Every pair of the batch is independent: no branch on the data,
 // and the long chain of each (sqrt, division, normal force, the Coulomb cap)
-// overlaps with the others'. Not inlined into the filter loop: the two
-// loops then get their registers to themselves (measured ~5 % faster).
+// overlaps with the others'. Not inlined into the filter loop, so that each
+// loop has the registers to itself (docs/performance.md).
 template <class Law, class Observer>
 [[gnu::noinline]] void apply_disc_batch(DiscContactBatch& b, int m, ParticleStore& p, double* __restrict spring, const Law& law,
                       Observer& observe) {
@@ -164,18 +164,17 @@ template <class Law, class Observer>
 // here). Two stages per batch: the list is filtered without a branch (every
 // listed pair's separation is written to the batch; the count advances only
 // for touching ones; the springs of the others are zeroed, the touching ones'
-// updated in place after), then apply_disc_batch. The listed pairs
-// of a dense flow touch about half the time in no pattern a predictor can
-// learn, and a mispredicted branch there waits on the loads of j; a branch on
-// the Coulomb cap waits on the whole force. One pass with those branches ran
-// at half this speed from N = 1e4 up (BM_PeerShearStep; see bench/).
+// updated in place after), then apply_disc_batch. Why: whether a listed pair
+// of a dense flow touches follows no pattern a branch predictor can learn, and
+// a mispredicted branch there waits on the loads of j (one on the Coulomb cap,
+// on the whole force); so the filter has no branch on the data and the law
+// runs without one on pairs that all touch.
 // The filter runs over the list's slots in one flat loop (pair k is
-// (owner[k], neighbor[k])), not particle by particle: a particle's 0 to 6
-// partners end its loop in no pattern either, and while the predictor learns
-// that pattern for a list of 1e3 or 1e4 particles (it is the same for the
-// 100-300 steps between builds), from 1e5 up every particle cost a
-// mispredicted loop exit (BM_PeerContactKernel frictionless at N = 1e5: 62 M
-// particle-evaluations/s flat against 48-51 per particle, equal at 1e3 and 1e4).
+// (owner[k], neighbor[k])), not particle by particle: where a particle's 0 to
+// 6 partners end is no more predictable, and once the list is too long for
+// the predictor to learn the sequence (it is the same for the 100-300 steps
+// between builds), every particle would cost a mispredicted loop exit.
+// What each of these buys, and how to measure it: docs/performance.md.
 // A particle further than list.span from the periodic edges has no partner
 // across them (PairList): its pairs skip the nearest image, which is the
 // identity for them, so the forces are the same to the bit. That branch

@@ -13,9 +13,10 @@ bool wall_pair(const ParticleStore& p, std::size_t i, std::size_t j) {
 }
 
 // Where the grown ellipse touches the Minkowski sum (grown_ellipse_axes):
-// c0 = cos^2 of the angle from the major axis. Measured on the benchmark cell
-// (alpha = 3, strain 2; pairs per particle in the list): 0 -> 2.78, 0.5 ->
-// 2.73, 1 -> 2.82; the ellipse scaled by 1 + t / b: 3.15; bounding circles 5.9.
+// c0 = cos^2 of the angle from the major axis. The list's length hardly
+// depends on c0 (in the ellipse benchmark cell, alpha = 3: 2.7-2.8 pairs per
+// particle for c0 in [0, 1], shortest at 0.5), against 3.15 for the scaled
+// ellipse below and 5.9 for bounding circles.
 constexpr double kGrownTangentC0 = 0.5;
 }  // namespace
 

@@ -87,13 +87,13 @@ TEST(EnergyConservation, ElasticGasEnergyErrorBoundedAtTcOver50) {
 }
 
 // Second order: halving dt divides the energy error by ~4. A single run is a
-// noisy measure of this (ratios 2.7 to 9 were seen): the worst error comes from
+// noisy measure of this (its ratio ranges from 2.7 to 9): the worst error comes from
 // whichever collision is most energetic at the worst instant, and each
 // collision's residual depends on where its start and end fall between steps,
 // so the runs at different dt sample different O(dt^2) coefficients. We fit
 // the slope of log(max error) against log(dt) over dt = t_c/50 ... t_c/400,
 // using the geometric mean over 6 independent gases (T = 1 each). Across
-// independent seed sets the slope came out 1.85 .. 2.15; accept [1.7, 2.3]
+// independent seed sets the slope falls in 1.85 .. 2.15; accept [1.7, 2.3]
 // (a factor 3.2 .. 4.9 per halving). A first-order error would give ~1.
 TEST(EnergyConservation, ElasticGasEnergyErrorIsSecondOrder) {
   const double fractions[] = {1.0 / 50.0, 1.0 / 100.0, 1.0 / 200.0, 1.0 / 400.0};

@@ -89,8 +89,8 @@ TEST(Replica, ShearStartsFromTheAffineProfileWithTheWallsMoving) {
 // (correlated samples), within 3 standard errors. The differences are
 // correlated over ~0.1-0.25 strain (slow momentum fluctuations of the whole
 // packing), so only the run length buys precision: at strain 20 the standard
-// error of the shear-stress difference was 0.014 and a deliberate 10% error
-// in the bulk virial came out at 2.9 SE; at strain 40 it is ~0.01 and that
+// error of the shear-stress difference is 0.014 and a deliberate 10% error
+// in the bulk virial shows at 2.9 SE; at strain 40 it is ~0.01 and that
 // error shows at 3.5 SE (0.033 +- 0.0095) while the test takes ~5 s.
 TEST(Replica, SteadyShearWallAndBulkStressesAgree) {
   Scene scene = small_scene(0.1);

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""rheo2d against LAMMPS on the same sheared disc packing (issue 6, item 1).
+"""rheo2d against LAMMPS on the same sheared disc packing (docs/peer-comparison.md).
 
     /usr/bin/python3 tools/peer/compare.py                       # N = 1e4, 1e5; frictional, frictionless
     /usr/bin/python3 tools/peer/compare.py --sizes 10000 --styles frictional --json peer.json
@@ -21,7 +21,7 @@ For each case (N, style) it
      N steps / loop time of the timed run), the ratio rheo2d/LAMMPS, and the
      mean shear stress, pressure and mu = <tau>/<P> of both over the window.
 
-All physical parameters are the issue's scene in LAMMPS units (small
+All physical parameters are the peer scene's in LAMMPS units (small
 diameter 1, area density 1, k_n = 1e4); the rheo2d scene is the same scene in
 rheo2d's units (length = number-mean diameter <d> = 1.2 d_small). The mapping
 is printed with --dry-run and explained in docs/peer-comparison.md.
@@ -137,7 +137,7 @@ def rheo2d_scene(a, style, n, total_strain, start_strain, every_strain):
     mean_area = math.pi / 4.0 * d_s ** 2 * ((1 - n_b) + n_b * R * R)
     width = math.sqrt(n * mean_area / a.phi)   # a square box
     friction = a.friction if style == "frictional" else 0.0
-    text = f"""# Written by tools/peer/compare.py: the issue 6 peer scene in rheo2d units.
+    text = f"""# Written by tools/peer/compare.py: the peer scene in rheo2d units.
 # LAMMPS units (d_small = 1) -> rheo2d units (<d> = {scale:.6g} d_small): lengths / {scale:.6g},
 # times / {scale:.6g}; stresses, densities and velocities unchanged.
 name = "peer_{style}_{n}"

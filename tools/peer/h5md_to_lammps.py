@@ -20,7 +20,7 @@ offset, which is the same lattice.
 
 Units. rheo2d's length unit is the number-mean diameter <d>; LAMMPS runs in
 units where the small diameter is 1, so lengths are multiplied by
-scale = 1/d_small (1.2 for the issue's 50/50 mixture of d = 1 and 1.4; set
+scale = 1/d_small (1.2 for the peer scene's 50/50 mixture of d = 1 and 1.4; set
 --scale 1 to keep rheo2d's units). Both codes use density 1 and the same
 stress unit (k_n is 1e4 in both), so the velocity unit sqrt(P/rho) is the
 same; the time unit is multiplied by `scale` as lengths are, so the shear rate
