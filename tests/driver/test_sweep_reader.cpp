@@ -516,6 +516,11 @@ TEST(SweepReader, EmptyOrMalformedValuesAreAnError) {
 
   const auto scalar = only_error(std::string("[sweep]\n[[sweep.axis]]\nkey = \"contact.friction\"\nvalues = 0.4\n") + kInlineScene);
   EXPECT_TRUE(contains(scalar.message, "'values' must be an array of values, e.g. values = [0.1, 0.2], got float 0.4"));
+
+  // A long string is shown by its first 40 characters, as the scene reader shows it.
+  const auto text_value = only_error(std::string("[sweep]\n[[sweep.axis]]\nkey = \"contact.friction\"\nvalues = \"") +
+                                     std::string(60, 'x') + "\"\n" + kInlineScene);
+  EXPECT_TRUE(contains(text_value.message, "got string \"" + std::string(40, 'x') + "...\""));
 }
 
 TEST(SweepReader, ReplicasBelowOneAreAnError) {
