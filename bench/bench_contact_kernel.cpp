@@ -20,11 +20,13 @@ void contact_kernel(benchmark::State& state, CellKind kind) {
   Replica& r = prepared_cell(n, 0.4, kind);
   PairSystem sys = system_from(r);
   ContactSpec spec = r.scene().contact;
+  spec.normal = Law::NormalLawType::kind;
   spec.friction = Law::needs_history ? 0.4 : 0.0;
-  const Law law = std::get<Law>(select_contact_law(spec, 1.0, r.time_step()));
+  const Law law = std::get<Law>(select_contact_law(spec, 1.0));
+  const StepContext step{r.time_step()};
   for (auto _ : state) {
     sys.zero_forces();
-    sys.add_contact_forces(law);
+    sys.add_contact_forces(law, step);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * n);
@@ -36,6 +38,8 @@ void BM_ContactKernel(benchmark::State& state) {
 }
 BENCHMARK(BM_ContactKernel<FrictionalDiscs>)->Arg(1000)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContactKernel<FrictionlessDiscs>)->Arg(1000)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
+// The Hertzian normal law (two square roots more per contact) on the same configuration.
+BENCHMARK(BM_ContactKernel<HertzFrictional>)->Arg(1000)->Arg(10000)->ArgName("N")->Unit(benchmark::kMicrosecond);
 
 // The same on the LAMMPS comparison's scene (Lees–Edwards, phi = 0.83):
 // about 2/3 of its listed pairs touch, against 1/8 to 1/4 in the walled cell
@@ -73,13 +77,14 @@ void BM_ContactKernelCycling(benchmark::State& state) {
   }
   ContactSpec spec = r.scene().contact;
   spec.friction = Law::needs_history ? 0.4 : 0.0;
-  const Law law = std::get<Law>(select_contact_law(spec, 1.0, r.time_step()));
+  const Law law = std::get<Law>(select_contact_law(spec, 1.0));
+  const StepContext step{r.time_step()};
   std::size_t c = 0;
   for (auto _ : state) {
     PairSystem& sys = systems[c];
     c = (c + 1) % systems.size();
     sys.zero_forces();
-    sys.add_contact_forces(law);
+    sys.add_contact_forces(law, step);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * n);

@@ -230,7 +230,8 @@ void BM_ForceKernel(benchmark::State& state, CellKind kind) {
   Replica& r = sheared_cell(n, kind, state.range(1) / 10.0);
   PairSystem sys = system_from(r);
   const double dt = r.time_step();
-  const FrictionalDiscs law = std::get<FrictionalDiscs>(select_contact_law(r.scene().contact, 1.0, dt));
+  const FrictionalDiscs law = std::get<FrictionalDiscs>(select_contact_law(r.scene().contact, 1.0));
+  const StepContext step{dt};
   // The second position set, one step on.
   aligned_vector<double> x = sys.p.x, y = sys.p.y, theta = sys.p.theta;
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -244,13 +245,13 @@ void BM_ForceKernel(benchmark::State& state, CellKind kind) {
     std::swap(sys.p.theta, theta);
   };
   sys.zero_forces();
-  sys.add_contact_forces(law);  // the cache at the first set
+  sys.add_contact_forces(law, step);  // the cache at the first set
   swap_positions();
   StageCounts c;
   if (sys.p.ellipses) c = stage_counts(sys);
   for (auto _ : state) {
     sys.zero_forces();
-    sys.add_contact_forces(law);
+    sys.add_contact_forces(law, step);
     benchmark::ClobberMemory();
     swap_positions();
   }

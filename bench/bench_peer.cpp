@@ -71,8 +71,8 @@ void BM_PeerSample(benchmark::State& state) {
   Replica& r = prepared_cell(n, friction, CellKind::peer);
   PairSystem sys = system_from(r);
   std::vector<ContactRecord> contacts;
-  std::visit([&](const auto& law) { sys.add_contact_forces(law, ContactRecorder{&contacts}); },
-             select_contact_law(r.scene().contact, 1.0, r.time_step()));
+  std::visit([&](const auto& law) { sys.add_contact_forces(law, StepContext{r.time_step()}, ContactRecorder{&contacts}); },
+             select_contact_law(r.scene().contact, 1.0));
   ShearWalls walls;
   walls.y_top = sys.box.ly;
   walls.pressure = 1.0;

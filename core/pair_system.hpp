@@ -45,13 +45,14 @@ class PairSystem {
   aligned_vector<double> lambda;
   EllipseScratch ellipse_scratch;  // ellipses: per-evaluation scratch of the pair loop
 
+  // `step`: the dt of the phase being integrated (the tangential spring's increment).
   template <class Law, class Observer = NoContactObserver>
-  void add_contact_forces(const Law& law, Observer&& observe = {}) {
+  void add_contact_forces(const Law& law, const StepContext& step, Observer&& observe = {}) {
     if (p.ellipses)
-      add_ellipse_pair_forces(p, box, list.pairs(), history, lambda, ellipse_scratch, law,
+      add_ellipse_pair_forces(p, box, list.pairs(), history, lambda, ellipse_scratch, law, step,
                               std::forward<Observer>(observe));
     else
-      add_pair_forces(p, box, list.pairs(), history, law, std::forward<Observer>(observe));
+      add_pair_forces(p, box, list.pairs(), history, law, step, std::forward<Observer>(observe));
   }
 
  private:

@@ -131,7 +131,7 @@ Sample Replica::sample() const {
   std::vector<ContactRecord> rec, hydro;
   std::visit([&](const auto& l) {
     scratch.zero_forces();
-    scratch.add_contact_forces(l, ContactRecorder{&rec});
+    scratch.add_contact_forces(l, StepContext{m.dt}, ContactRecorder{&rec});
   }, m.law);
   if (m.lubricated && !m.preparing()) m.add_lubrication(scratch.p, scratch.box, scratch.list.pairs(), &hydro);
   w.collect_top_force(scratch.p);

@@ -24,6 +24,14 @@ enum class PreparationKind { random, presheared };
 // "a row of particles of the same kind as the flowing ones"; ellipses lie at
 // random orientations, a rough row) or discs whatever the flowing shape.
 enum class WallShape { flowing, disc };
+// Contact laws (core/contact/contact_law.hpp resolves them from its table).
+// linear: spring-dashpot f_n = k_n delta + zeta_n d(delta)/dt; hertz: f_n
+// grows as delta^{3/2} with Tsuji's damping (contact/hertz_spring_dashpot.hpp).
+enum class NormalLaw { linear, hertz };
+// coulomb_spring: Cundall-Strack spring with history and Coulomb cap; none:
+// no tangential force and no history. friction = 0 resolves to none whatever
+// is asked; none with friction > 0 is refused (a friction nothing applies).
+enum class TangentialLaw { coulomb_spring, none };
 // walls: rough walls top and bottom, pressure imposed on the top one.
 // lees_edwards: periodic in y with sheared images, no walls, the packing
 // fraction fixed (bulk rheology; pressure is then measured, not imposed).
@@ -44,7 +52,11 @@ struct SizeSpec {
 };
 
 struct ContactSpec {
-  double kn_over_P = 1e4;    // normal stiffness k_n / P (2D: both force/length)
+  NormalLaw normal = NormalLaw::linear;
+  TangentialLaw tangential = TangentialLaw::coulomb_spring;
+  // normal stiffness k_n / P (2D: both force/length); hertz: the secant
+  // stiffness f_n / delta at the overlap delta_* = P <d> / k_n
+  double kn_over_P = 1e4;
   double kt_over_kn = 0.5;   // tangential stiffness ratio
   double restitution = 0.1;  // normal (and tangential) restitution e in (0,1]
   double friction = 0.4;     // Coulomb coefficient mu_p; 0 => no history at all

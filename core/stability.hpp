@@ -1,6 +1,7 @@
 #pragma once
 // Time-step limits of the explicit integrators (inertial and overdamped), used
 // by the scene validator and the kernel alike.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <cstdlib>
@@ -36,23 +37,71 @@ inline double clamped_restitution(double beta) {
   return std::abs(r1 * std::exp(r1 * t) - r2 * std::exp(r2 * t)) / (2.0 * s);
 }
 
-// The damping ratio that makes the clamped law restitute exactly e: the
-// inverse of clamped_restitution (monotonic), by bisection. e = 0.01 needs
-// beta ~ 5 (strongly overdamped), which the step limit below accounts for.
-inline double clamped_damping_ratio(double restitution) {
+// The damping ratio beta at which a law's binary collision restitutes e:
+// the inverse of restitution_of(beta) (1 at beta = 0, decreasing), by
+// bisection. Every normal law gets its beta from e this way.
+template <class RestitutionOf>
+double damping_ratio_for_restitution(double restitution, RestitutionOf&& restitution_of) {
   if (restitution >= 1.0) return 0.0;
   double lo = 0.0, hi = 1.0;
-  while (clamped_restitution(hi) > restitution) hi *= 2.0;
+  while (restitution_of(hi) > restitution) hi *= 2.0;
   for (int k = 0; k < 200 && hi - lo > 1e-15 * hi; ++k) {
     const double mid = 0.5 * (lo + hi);
-    (clamped_restitution(mid) > restitution ? lo : hi) = mid;
+    (restitution_of(mid) > restitution ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
 }
 
-// The damping ratio a contact law uses for restitution e.
+// The damping ratio that makes the clamped linear law restitute exactly e.
+// e = 0.01 needs beta ~ 5 (strongly overdamped), which the step limit below
+// accounts for.
+inline double clamped_damping_ratio(double restitution) {
+  return damping_ratio_for_restitution(restitution, clamped_restitution);
+}
+
+// The damping ratio the linear law uses for restitution e.
 inline double contact_damping_ratio(double restitution, bool clamped) {
   return clamped ? clamped_damping_ratio(restitution) : damping_ratio(restitution);
+}
+
+// Restitution of a binary collision under the Hertzian law with Tsuji's
+// damping, f = K delta^{3/2} + 2 beta sqrt(m dF/d(delta)) d(delta)/dt with
+// dF/d(delta) = (3/2) K delta^{1/2} (contact/hertz_spring_dashpot.hpp),
+// clamped to f >= 0 or not. The collision is self-similar in the impact
+// speed, so one dimensionless one gives e for all: in units where m = K = 1
+// and the impact speed is 1,
+//   x'' = -(x^{3/2} + beta sqrt(6) x^{1/4} x'),  x(0) = 0, x'(0) = 1,
+// until x < 0; e = -x' then (the force vanishes at x = 0, and after a clamp
+// release x' is constant). No closed form: RK4, with the step graded down
+// near x = 0 where x^{1/4} is not smooth (h = 1e-3 min(1, max(1e-3, x/0.05))):
+// e to ~1e-8 (halving h changes it by less), ~0.2 ms per call. A creeping
+// unclamped collision that does not end within 4e6 steps counts as e = 0.
+inline double hertz_restitution(double beta, bool clamped) {
+  if (beta <= 0.0) return 1.0;
+  const double c = beta * std::sqrt(6.0);
+  auto acc = [&](double x, double v) {
+    if (x <= 0.0) return 0.0;
+    const double r = std::sqrt(x);
+    const double f = x * r + c * std::sqrt(r) * v;
+    return clamped ? -std::max(0.0, f) : -f;
+  };
+  double x = 0, v = 1;
+  for (int k = 0; k < 4000000; ++k) {
+    const double h = 1e-3 * std::clamp(x / 0.05, 1e-3, 1.0);
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (x < 0.0) return std::max(0.0, -v);
+  }
+  return 0.0;
+}
+
+// The damping ratio that makes the Hertzian law restitute exactly e.
+inline double hertz_damping_ratio(double restitution, bool clamped) {
+  return damping_ratio_for_restitution(restitution, [clamped](double beta) { return hertz_restitution(beta, clamped); });
 }
 
 // Undamped binary collision time t_c = pi sqrt(m_ij / k_n).
@@ -91,11 +140,17 @@ inline ContactLevers ellipse_levers(double alpha) {
   return {1.0 + l, 1.0 + l};
 }
 
+// b: the normal law's damping ratio (the law's own, NormalLawScale).
+inline double verlet_step_limit_for_damping(double mass, double kn, double kt_over_kn, double b, int max_contacts,
+                                            ContactLevers levers) {
+  const double omega2 = 2.0 * max_contacts * kn * (levers.normal + levers.tangential * kt_over_kn) / mass;
+  return 2.0 * (std::sqrt(1.0 + b * b) - b) / std::sqrt(omega2);
+}
+// The linear law's limit, its damping ratio from e.
 inline double verlet_step_limit(double mass, double kn, double kt_over_kn, double restitution,
                                 int max_contacts = 6, bool clamped = true, ContactLevers levers = {}) {
-  const double omega2 = 2.0 * max_contacts * kn * (levers.normal + levers.tangential * kt_over_kn) / mass;
-  const double b = contact_damping_ratio(restitution, clamped);
-  return 2.0 * (std::sqrt(1.0 + b * b) - b) / std::sqrt(omega2);
+  return verlet_step_limit_for_damping(mass, kn, kt_over_kn, contact_damping_ratio(restitution, clamped), max_contacts,
+                                       levers);
 }
 
 // Largest stable forward-Euler step of overdamped dynamics, u = F / K, for a

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "contact/contact_law.hpp"
 #include "drive.hpp"
 #include "fluid/lubrication.hpp"
 #include "fluid/stokes_drag.hpp"
@@ -20,7 +21,13 @@ constexpr int kEllipseMaxContacts = 8;
 
 TimeStep choose_time_step(const Scene& s, double d_small) {
   const double P = 1.0;
-  const double kn = s.contact.kn_over_P * P;
+  // The normal law linearised at the stress scale's overlap: k_n itself for
+  // the linear law, (3/2) k_n for Hertz (contact/hertz_spring_dashpot.hpp),
+  // with the law's own damping ratio. The tangential spring is k_t =
+  // kt_over_kn k_n whatever the normal law.
+  const NormalLawScale normal = normal_law_scale(s.contact, P);
+  const double kn = normal.stiffness;
+  const double kt_over_kn = s.contact.kt_over_kn * ((s.contact.kn_over_P * P) / kn);  // k_t / kn (x 1 exactly: linear)
   const double m = std::numbers::pi * d_small * d_small / 4.0;  // rho = 1
   const StokesDragParams fluid{s.fluid.viscosity, s.fluid.drag_scaling};
   const DiscDrag drag = DiscDrag::make(fluid, d_small);
@@ -30,9 +37,9 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
     ts.unit = collision_time(0.5 * m, kn);
     ts.unit_name = "t_c";
     ts.requested = s.integration.dt_over_tc * ts.unit;
-    ts.limit = ellipses ? verlet_step_limit(m, kn, s.contact.kt_over_kn, s.contact.restitution, kEllipseMaxContacts,
-                                            s.contact.clamp_normal, ellipse_levers(s.sizes.aspect_ratio))
-                        : verlet_step_limit(m, kn, s.contact.kt_over_kn, s.contact.restitution, 6, s.contact.clamp_normal);
+    ts.limit = ellipses ? verlet_step_limit_for_damping(m, kn, kt_over_kn, normal.damping_ratio, kEllipseMaxContacts,
+                                                        ellipse_levers(s.sizes.aspect_ratio))
+                        : verlet_step_limit_for_damping(m, kn, kt_over_kn, normal.damping_ratio, 6, {});
     ts.limit_reason = "the velocity-Verlet stability limit";
     if (s.fluid.kind == FluidKind::stokes) {
       const double drag_limit = m / drag.force_coeff;
@@ -59,11 +66,11 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
       const EllipseDrag e = EllipseDrag::make(fluid, ax.a, ax.b);
       const double mobility = 1.0 / (e.force_coeff * std::min(e.c.c_fa, e.c.c_fb)) + ax.a * ax.a / (e.torque_coeff * e.c.c_Mr);
       ts.limit = overdamped_step_limit_from_mobility(mobility, mobility, kn,
-                                                     s.contact.friction > 0 ? s.contact.kt_over_kn * kn : 0.0,
+                                                     s.contact.friction > 0 ? kt_over_kn * kn : 0.0,
                                                      kEllipseMaxContacts);
     } else {
       ts.limit = overdamped_step_limit(drag.force_coeff, drag.torque_coeff, 0.5 * d_small, kn,
-                                       s.contact.kt_over_kn, s.contact.friction > 0);
+                                       kt_over_kn, s.contact.friction > 0);
     }
     ts.limit_reason = "the overdamped (forward-Euler) stability limit";
     // The top wall: xi = drag_factor * sum of its row's K_F, held by ~2

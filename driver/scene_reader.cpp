@@ -23,6 +23,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "contact/contact_law.hpp"
 #include "fluid/lubrication.hpp"
 #include "stability.hpp"
 #include "text_format.hpp"
@@ -159,14 +160,16 @@ constexpr EnumName<DriveKind> drive_kinds[] = {
 constexpr EnumName<RateControl> rate_controls[] = {
     {"inertial_number", RateControl::inertial_number}, {"viscous_number", RateControl::viscous_number}};
 
-template <class E, std::size_t N>
-std::vector<std::string> enum_names(const EnumName<E> (&names)[N]) {
+// Names: a table of {name, value} rows, an EnumName array here or a law
+// table of core/contact/contact_law.hpp.
+template <class Names>
+std::vector<std::string> enum_names(const Names& names) {
   std::vector<std::string> v;
   for (const auto& n : names) v.emplace_back(n.name);
   return v;
 }
-template <class E, std::size_t N>
-std::string_view enum_name(E value, const EnumName<E> (&names)[N]) {
+template <class E, class Names>
+std::string_view enum_name(E value, const Names& names) {
   for (const auto& n : names)
     if (n.value == value) return n.name;
   return "?";
@@ -195,7 +198,12 @@ void visit_scene(S& s, V& v) {
   v.field("polydispersity", s.sizes.polydispersity, closed_open(0, 0.9), "flat: d uniform in <d>(1 +- p)");
   v.end_table();
 
-  v.table("contact", "Linear spring-dashpot contacts with Coulomb friction; stress unit = imposed pressure P");
+  v.table("contact", "Contact laws (spring-dashpot normal force, Coulomb friction); stress unit = imposed pressure P");
+  v.choice("normal", s.contact.normal, normal_law_table,
+           "normal law: linear (f_n = k_n delta + dashpot) or hertz (f_n ~ delta^{3/2}, Tsuji's damping; "
+           "k_n the secant stiffness at delta = <d> P / k_n)");
+  v.choice("tangential", s.contact.tangential, tangential_law_table,
+           "tangential law: coulomb_spring (Cundall-Strack spring, Coulomb cap) or none; friction = 0 selects none");
   v.field("kn_over_P", s.contact.kn_over_P, closed(1e2, 1e8), "normal stiffness k_n / P (2D: both force per length)");
   v.field("kt_over_kn", s.contact.kt_over_kn, open_closed(0, 1), "tangential / normal stiffness k_t / k_n");
   v.field("restitution", s.contact.restitution, open_closed(0, 1), "normal and tangential restitution e (1: no damping)");
@@ -369,8 +377,8 @@ class SceneReader {
   void field(std::string_view key, T& x, Range r, Doc) { x = get<T>(*cur_, key, x, r); }
   void field(std::string_view key, bool& x, Doc) { x = get<bool>(*cur_, key, x, {}); }
   void field(std::string_view key, std::string& x, Doc) { x = get<std::string>(*cur_, key, x, {}); }
-  template <class E, std::size_t N>
-  void choice(std::string_view key, E& x, const EnumName<E> (&names)[N], Doc) {
+  template <class E, class Names>
+  void choice(std::string_view key, E& x, const Names& names, Doc) {
     x = get_enum(*cur_, key, x, names);
   }
 
@@ -428,8 +436,8 @@ class SceneReader {
     }
   }
 
-  template <class E, std::size_t N>
-  E get_enum(TableState& t, std::string_view key, E def, const EnumName<E> (&names)[N]) {
+  template <class E, class Names>
+  E get_enum(TableState& t, std::string_view key, E def, const Names& names) {
     const std::string name = dotted(t.path, key);
     const std::string q = "'" + std::string(key) + "'";
     const std::vector<std::string> allowed = enum_names(names);
@@ -495,6 +503,13 @@ class SceneReader {
       error_on("gravity.g_star",
                std::string("'g_star' must be > 0 with kind = \"") + std::string(enum_name(s.gravity.kind, gravity_kinds)) +
                    "\"; for no gravity set kind = \"none\"");
+
+    if (ok({"contact.tangential", "contact.friction"}) && s.contact.tangential == TangentialLaw::none &&
+        s.contact.friction > 0)
+      error_on("contact.tangential", "tangential = \"none\" applies no friction, but friction = " +
+                                         pretty(s.contact.friction) +
+                                         ": set friction = 0 (which selects none by itself), or tangential = "
+                                         "\"coulomb_spring\"");
 
     // Dynamics, fluid and drive must describe one regime.
     const bool overdamped = s.dynamics.kind == DynamicsKind::overdamped;
@@ -736,8 +751,8 @@ class SceneWriter {
   }
   void field(std::string_view key, const bool& x, Doc doc) { line(key, x ? "true" : "false", doc); }
   void field(std::string_view key, const std::string& x, Doc doc) { line(key, toml_string(x), doc); }
-  template <class E, std::size_t N>
-  void choice(std::string_view key, const E& x, const EnumName<E> (&names)[N], Doc doc) {
+  template <class E, class Names>
+  void choice(std::string_view key, const E& x, const Names& names, Doc doc) {
     line(key, toml_string(enum_name(x, names)), std::string(doc) + "; one of " + join(enum_names(names), ", ", "\""));
   }
   std::string take() { return std::move(out_); }
@@ -757,8 +772,8 @@ class KeyLister {
   void end_table() { table_ = {}; }
   template <class T, class... Rest>
   void field(std::string_view key, const T&, Rest&&...) { keys.push_back(dotted(table_, key)); }
-  template <class E, std::size_t N>
-  void choice(std::string_view key, const E&, const EnumName<E> (&)[N], Doc) { keys.push_back(dotted(table_, key)); }
+  template <class E, class Names>
+  void choice(std::string_view key, const E&, const Names&, Doc) { keys.push_back(dotted(table_, key)); }
   std::vector<std::string> keys;
 
  private:

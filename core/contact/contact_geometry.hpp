@@ -1,6 +1,6 @@
 #pragma once
 // What a contact law sees of one touching pair: the geometry and the relative
-// motion at the contact point. n points from j to i; t = z x n. T is double,
+// motion at the contact point, and of the step. n points from j to i; t = z x n. T is double,
 // or Lanes for two pairs at once (lanes.hpp).
 namespace rheo2d {
 
@@ -15,5 +15,20 @@ struct ContactKinematicsT {
                     // with l = (c - x) x n: the normal dashpot's (= sqrt_m_eff for discs, l = 0)
 };
 using ContactKinematics = ContactKinematicsT<double>;
+
+// What a law may need of the step beyond one pair's kinematics: the step's
+// dt, which a tangential spring integrates with. It belongs to the phase
+// (preparation and shear may step differently), not to the law.
+struct StepContext {
+  double dt = 0;
+};
+
+// A normal law linearised at the stress scale's overlap (the force P <d> a
+// contact carries at pressure P): its stiffness along n and damping ratio,
+// what the time step and its stability limit see (core/time_step.cpp).
+struct NormalLawScale {
+  double stiffness = 0;
+  double damping_ratio = 0;
+};
 
 }  // namespace rheo2d

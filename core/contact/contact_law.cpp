@@ -1,27 +1,52 @@
 #include "contact/contact_law.hpp"
 
-#include <cmath>
-
-#include "stability.hpp"
+#include <stdexcept>
+#include <string>
 
 namespace rheo2d {
 
-AnyContactLaw select_contact_law(const ContactSpec& spec, double pressure, double dt) {
-  // The normal dashpot's damping ratio makes a binary collision restitute
-  // exactly e under the normal law actually used (the clamp raises the
-  // restitution otherwise: 0.25 for a nominal e = 0.1). That correction
-  // belongs to the normal force only: the tangential dashpot takes the
-  // classical ratio beta(e) = -ln e / sqrt(pi^2 + ln^2 e) with k_t
-  // (PHYSICS.md section 2), clamped normal law or not.
-  NormalSpringDashpot normal{spec.kn_over_P * pressure, 0.0, spec.clamp_normal};
-  normal.two_beta_sqrt_kn = 2.0 * contact_damping_ratio(spec.restitution, spec.clamp_normal) * std::sqrt(normal.kn);
-  if (spec.friction == 0.0) return FrictionlessDiscs{normal, {}};
-  CoulombSpring t;
-  t.kt = spec.kt_over_kn * normal.kn;
-  t.two_beta_sqrt_kt = 2.0 * damping_ratio(spec.restitution) * std::sqrt(t.kt);
-  t.mu = spec.friction;
-  t.dt = dt;
-  return FrictionalDiscs{normal, t};
+namespace {
+
+template <class Table, class Kind>
+const auto& entry(const Table& table, Kind kind, const char* what) {
+  for (const auto& e : table)
+    if (e.value == kind) return e;
+  throw std::invalid_argument(std::string("select_contact_law: no ") + what + " law for this enum value");
+}
+
+// scale() of the normal law of that kind, through the same list.
+template <class... Laws>
+NormalLawScale scale_of(TypeList<Laws...>, const ContactSpec& spec, double pressure) {
+  NormalLawScale out;
+  bool found = false;
+  ((Laws::kind == spec.normal ? (out = Laws::scale(spec, pressure), found = true) : false), ...);
+  if (!found) throw std::invalid_argument("normal_law_scale: no normal law for this enum value");
+  return out;
+}
+
+}  // namespace
+
+TangentialLaw resolved_tangential(const ContactSpec& spec) {
+  if (spec.friction == 0.0) return TangentialLaw::none;
+  if (spec.tangential == TangentialLaw::none)
+    throw std::invalid_argument("contact.tangential = \"none\" with friction = " + std::to_string(spec.friction) +
+                                ": no law would apply the friction; set friction = 0 or tangential = \"coulomb_spring\"");
+  return spec.tangential;
+}
+
+AnyContactLaw select_contact_law(const ContactSpec& spec, double pressure) {
+  const AnyNormalLaw normal = entry(normal_law_table, spec.normal, "normal").make(spec, pressure);
+  const AnyTangentialLaw tangential =
+      entry(tangential_law_table, resolved_tangential(spec), "tangential").make(spec, pressure);
+  return std::visit(
+      [](const auto& n, const auto& t) -> AnyContactLaw {
+        return ContactLaw<std::decay_t<decltype(n)>, std::decay_t<decltype(t)>>{n, t};
+      },
+      normal, tangential);
+}
+
+NormalLawScale normal_law_scale(const ContactSpec& spec, double pressure) {
+  return scale_of(NormalLaws{}, spec, pressure);
 }
 
 }  // namespace rheo2d

@@ -147,7 +147,7 @@ struct EllipseScratch {
 template <class Law, class Observer = NoContactObserver>
 void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
                              aligned_vector<double>& lambda, EllipseScratch& scratch, const Law& law,
-                             Observer&& observe = {}) {
+                             const StepContext& step, Observer&& observe = {}) {
   const std::size_t n = list.offset.size() - 1;
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
@@ -297,7 +297,7 @@ void add_ellipse_pair_forces(ParticleStore& p, const Box& box, const PairList& l
     const double li = rix * geo.ny - riy * geo.nx, lj = rjx * geo.ny - rjy * geo.nx;
     const double inv_mass_normal = im[i] + im[j] + li * li * ii[i] + lj * lj * ii[j];
     double Fx, Fy;
-    contact_force(law, ck, ux, uy, im[i] + im[j], inv_mass_normal, history, k, Fx, Fy);
+    contact_force(law, step, ck, ux, uy, im[i] + im[j], inv_mass_normal, history, k, Fx, Fy);
     fx[i] += Fx;
     fy[i] += Fy;
     tq[i] += rix * Fy - riy * Fx;

@@ -30,34 +30,35 @@ struct NoContactObserver {
 // the law keeps one) and the total force on i. Shared by the disc and
 // ellipse loops.
 template <class Law, class T>
-[[gnu::always_inline]] inline void contact_force_at(const Law& law, ContactKinematicsT<T>& c, T ux, T uy, T& spring,
-                                                    T& Fx, T& Fy) {
+[[gnu::always_inline]] inline void contact_force_at(const Law& law, const StepContext& step, ContactKinematicsT<T>& c,
+                                                    T ux, T uy, T& spring, T& Fx, T& Fy) {
   c.un = ux * c.nx + uy * c.ny;
   c.ut = uy * c.nx - ux * c.ny;  // t = (-n_y, n_x)
   const T fn = law.normal.force(c);
-  const T ft = law.tangential.force(c, fn, spring);
+  const T ft = law.tangential.force(c, fn, spring, step);
   Fx = fn * c.nx - ft * c.ny;
   Fy = fn * c.ny + ft * c.nx;
 }
 // A central contact (discs): both dashpots see m_ij = 1 / inv_mass_sum.
 template <class Law, class T>
-[[gnu::always_inline]] inline void contact_force(const Law& law, ContactKinematicsT<T>& c, T ux, T uy, T inv_mass_sum,
-                                                 T& spring, T& Fx, T& Fy) {
+[[gnu::always_inline]] inline void contact_force(const Law& law, const StepContext& step, ContactKinematicsT<T>& c,
+                                                 T ux, T uy, T inv_mass_sum, T& spring, T& Fx, T& Fy) {
   c.sqrt_m_eff = lane_sqrt(1.0 / inv_mass_sum);
   c.sqrt_m_normal = c.sqrt_m_eff;
-  contact_force_at(law, c, ux, uy, spring, Fx, Fy);
+  contact_force_at(law, step, c, ux, uy, spring, Fx, Fy);
 }
 // A contact whose normal force has levers (ellipses): the normal dashpot sees
 // the contact point's mass along n, 1 / inv_mass_normal, the tangential one m_ij;
 // the spring in history slot k (none for a law without history).
 template <class Law>
-inline void contact_force(const Law& law, ContactKinematics& c, double ux, double uy, double inv_mass_sum,
-                          double inv_mass_normal, PairHistory& history, std::uint32_t k, double& Fx, double& Fy) {
+inline void contact_force(const Law& law, const StepContext& step, ContactKinematics& c, double ux, double uy,
+                          double inv_mass_sum, double inv_mass_normal, PairHistory& history, std::uint32_t k, double& Fx,
+                          double& Fy) {
   double none = 0;
   double& spring = Law::needs_history ? history.spring[k] : none;
   c.sqrt_m_eff = std::sqrt(1.0 / inv_mass_sum);
   c.sqrt_m_normal = std::sqrt(1.0 / inv_mass_normal);
-  contact_force_at(law, c, ux, uy, spring, Fx, Fy);
+  contact_force_at(law, step, c, ux, uy, spring, Fx, Fy);
 }
 
 // The touching pairs of a stretch of the list, gathered by the disc loop's
@@ -85,7 +86,7 @@ struct DiscContactBatch {
 // loop has the registers to itself (docs/performance.md).
 template <class Law, class Observer>
 [[gnu::noinline]] void apply_disc_batch(DiscContactBatch& b, int m, ParticleStore& p, double* __restrict spring, const Law& law,
-                      Observer& observe) {
+                                        const StepContext& step, Observer& observe) {
   const double* __restrict vx = p.vx.data();
   const double* __restrict vy = p.vy.data();
   const double* __restrict om = p.omega.data();
@@ -135,7 +136,7 @@ template <class Law, class Observer>
       ux += spin * c.ny;
       uy -= spin * c.nx;
       Lanes sp = Law::needs_history ? Lanes{spring[b.k[t]], spring[b.k[t + 1]]} : Lanes{}, Fx, Fy;
-      contact_force(law, c, ux, uy, inv_mass_sum, sp, Fx, Fy);
+      contact_force(law, step, c, ux, uy, inv_mass_sum, sp, Fx, Fy);
       // torque on i: (c - x_i) x F; on j: (c - x_j) x (-F)
       const Lanes nxF = c.nx * Fy - c.ny * Fx;
       store(b.Fx + t, Fx);
@@ -181,7 +182,7 @@ template <class Law, class Observer>
 // changes only at the ends of the rows.
 template <class Law, class Observer = NoContactObserver>
 void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, PairHistory& history,
-                     const Law& law, Observer&& observe = {}) {
+                     const Law& law, const StepContext& step, Observer&& observe = {}) {
   if (!list.owners_indexed())
     throw std::logic_error("add_pair_forces: the pair list's owners are not indexed (PairList::index_owners)");
   const double* __restrict x = p.x.data();
@@ -215,7 +216,7 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
       spring[k] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(spring[k]) & -std::uint64_t{touching});
     m += touching;
     if (m == DiscContactBatch::capacity) {
-      apply_disc_batch(b, m, p, spring, law, observe);
+      apply_disc_batch(b, m, p, spring, law, step, observe);
       m = 0;
     }
   };
@@ -227,7 +228,7 @@ void add_pair_forces(ParticleStore& p, const Box& box, const PairList& list, Pai
     else
       filter(k, i, std::true_type{});
   }
-  if (m > 0) apply_disc_batch(b, m, p, spring, law, observe);
+  if (m > 0) apply_disc_batch(b, m, p, spring, law, step, observe);
 }
 
 }  // namespace rheo2d

@@ -57,7 +57,7 @@ struct Replica::Impl {
   bool lees_edwards = false;  // no walls: periodic in y with sheared images, at fixed volume
   bool overdamped = false, with_fluid = false;
   bool lubricated = false;  // only then: a neighbour reach, the pair loop, the CG solve
-  AnyContactLaw law, preparation_law;  // the tangential spring integrates with its phase's dt
+  AnyContactLaw law;  // for every phase: its force call takes the phase's dt
   TimeStep time_step, preparation_step;
   ShearDrive scene_drive, preshear_drive;  // preshear: the scene's number as a steady rate
   StokesDragParams fluid;
@@ -101,7 +101,6 @@ struct Replica::Impl {
   bool preparing() const { return phase == Phase::swelling || phase == Phase::settling; }
   bool shearing() const { return phase == Phase::preshearing || phase == Phase::shearing; }
   bool hold_top() const { return phase == Phase::swelling || lees_edwards; }
-  const AnyContactLaw& phase_law() const { return preparing() ? preparation_law : law; }
   bool keeps_history() const {
     return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::needs_history; }, law);
   }

@@ -114,8 +114,7 @@ void Replica::Impl::set_up() {
   const double d_small = *std::min_element(flow.diameter.begin(), flow.diameter.end());
   time_step = choose_time_step(scene, d_small);
   preparation_step = preparation_time_step(scene, d_small);
-  law = select_contact_law(scene.contact, P, time_step.dt);
-  preparation_law = select_contact_law(scene.contact, P, preparation_step.dt);
+  law = select_contact_law(scene.contact, P);
   scene_drive = make_shear_drive(scene);
   Scene steady = scene;
   steady.drive.kind = DriveKind::steady;

@@ -56,7 +56,7 @@ template <class Law, class Observer>
 void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   auto& p = sys.p;
   sys.zero_forces(rotating);
-  sys.add_contact_forces(law_now, std::forward<Observer>(observe));
+  sys.add_contact_forces(law_now, StepContext{dt}, std::forward<Observer>(observe));
   add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
   if (with_fluid && !overdamped && !preparing()) {
     add_stokes_drag(p, flow(), fluid, ellipse_drag ? &*ellipse_drag : nullptr);
@@ -230,7 +230,7 @@ void Replica::Impl::run_steps(std::int64_t n, bool record_last) {
           if (health_due(clock.step)) check_health();
         }
       },
-      phase_law());
+      law);
 }
 
 void Replica::Impl::check_health() const {

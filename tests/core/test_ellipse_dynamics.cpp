@@ -53,12 +53,13 @@ TEST(EllipseDynamics, AtAspectRatioOneTheEllipseLoopIsTheDiscLoop) {
   // A squeezed polydisperse disc packing, frictional, with some spring history.
   PairSystem discs = test::squeezed_disc_block([](std::size_t i) { return 1.1 + 0.05 * std::sin(3.0 * i); });
   ContactSpec spec;
-  const auto law = test::make_law<FrictionalDiscs>(spec, 1e-3);
+  const auto law = test::make_law<FrictionalDiscs>(spec);
+  const StepContext ctx{1e-3};
   PairSystem ell = discs;
   ell.p.ellipses = true;
   for (std::size_t i = 0; i < ell.p.size(); ++i) ell.p.minor[i] = ell.p.radius[i];
-  test::start(discs, law);
-  test::start(ell, law);
+  test::start(discs, law, ctx);
+  test::start(ell, law, ctx);
   for (int k = 0; k < 20; ++k) {
     test::verlet_step(discs, law, 1e-3);
     test::verlet_step(ell, law, 1e-3);
@@ -82,8 +83,9 @@ TEST(EllipseDynamics, ForcesAndTorquesConserveMomentumAndAngularMomentum) {
     s.box = Box(1e3);                                                 // no periodic images: a free cloud
     ContactSpec spec;
     spec.friction = 0.5;
-    const auto law = test::make_law<FrictionalDiscs>(spec, 1e-3);
-    test::start(s, law);
+    const auto law = test::make_law<FrictionalDiscs>(spec);
+    const StepContext ctx{1e-3};
+    test::start(s, law, ctx);
     test::verlet_step(s, law, 1e-4);  // load the springs and dashpots
     double fx = 0, fy = 0, lz = 0, scale = 0;
     int touching = 0;
@@ -114,7 +116,8 @@ double gas_energy_drift(double alpha, double dt_over_tc, int steps) {
   spec.restitution = 1.0;
   spec.friction = 0.0;
   spec.kn_over_P = 1e4;
-  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-3);
+  const auto law = test::make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{1e-3};
   double m_small = 1e9;
   for (std::size_t i = 0; i < s.p.size(); ++i) m_small = std::min(m_small, s.p.mass[i]);
   const double dt = dt_over_tc * collision_time(0.5 * m_small, spec.kn_over_P);
@@ -132,9 +135,9 @@ double gas_energy_drift(double alpha, double dt_over_tc, int steps) {
       }
     return e;
   };
-  test::start(s, law);
+  test::start(s, law, ctx);
   const double e0 = energy();
-  test::start(s, law);
+  test::start(s, law, ctx);
   double worst = 0;
   const int every = steps / 1000;
   for (int k = 1; k <= steps; ++k) {
@@ -184,9 +187,10 @@ double restitution_of(bool ellipses, double e) {
   ContactSpec spec;
   spec.restitution = e;
   spec.friction = 0.0;
-  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-3);
+  const auto law = test::make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{1e-3};
   const double dt = 0.005 * collision_time(0.5 * s.p.mass[0], spec.kn_over_P);
-  test::start(s, law);
+  test::start(s, law, ctx);
   for (int k = 0; k < 40000; ++k) test::verlet_step(s, law, dt);
   EXPECT_NEAR(s.p.omega[0], 0.0, 1e-12);
   EXPECT_NEAR(s.p.vy[0], 0.0, 1e-12);

@@ -58,7 +58,8 @@ TEST(EllipseLanes, PairsSolvedTwoAtATimeEqualEachPairAlone) {
   spec.restitution = 0.5;
   spec.friction = 0.4;
   spec.clamp_normal = false;  // (clamped, a shallow pair separating fast has no force at all to compare)
-  const auto law = make_law<FrictionalDiscs>(spec, 1e-4);
+  const auto law = make_law<FrictionalDiscs>(spec);
+  const StepContext ctx{1e-4};
   RandomStream rng(7);
   const int pairs = 200;
   std::vector<PairSpec> spec_of(pairs);
@@ -78,14 +79,14 @@ TEST(EllipseLanes, PairsSolvedTwoAtATimeEqualEachPairAlone) {
     for (double& v : q.v) v = rng.uniform(-1, 1);
     place(all, m, q, 0.0, false, 2 * m);
   }
-  start(all, law);
+  start(all, law, ctx);
   double worst = 0, worst_twice = 0;
   for (int m = 0; m < pairs; ++m) {
     double alone = 1e300;
     for (const bool swap : {false, true}) {
       PairSystem one = ellipse_system(2);
       place(one, 0, spec_of[m], 0.0, swap, 0);
-      start(one, law);
+      start(one, law, ctx);
       ASSERT_GT(std::hypot(one.p.fx[index_of_id(one.p, 0)], one.p.fy[index_of_id(one.p, 0)]), 0.0)
           << "pair " << m << " swap " << swap << " list " << one.list.pairs().pairs();
       alone = std::min(alone, difference(all, 2 * m, one, 0));
@@ -93,7 +94,7 @@ TEST(EllipseLanes, PairsSolvedTwoAtATimeEqualEachPairAlone) {
         PairSystem twice = ellipse_system(4);
         place(twice, 0, spec_of[m], 0.0, false, 0);
         place(twice, 1, spec_of[m], 100.0, false, 2);
-        start(twice, law);
+        start(twice, law, ctx);
         // The copy at x + 100 differs from the pair by the rounding of its
         // coordinates; the one at x must give the lone pair's numbers.
         worst_twice = std::max(worst_twice, difference(twice, 0, one, 0));

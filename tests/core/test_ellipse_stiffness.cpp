@@ -55,8 +55,8 @@ struct Loads {
   double ti, tj;
 };
 template <class Law>
-Loads loads(PairSystem& s, const Law& law) {
-  test::start(s, law);
+Loads loads(PairSystem& s, const Law& law, const StepContext& ctx) {
+  test::start(s, law, ctx);
   return {{s.p.fx[0], s.p.fy[0]}, {s.p.fx[1], s.p.fy[1]}, s.p.torque[0], s.p.torque[1]};
 }
 
@@ -90,7 +90,8 @@ void place(const Body& i, Body& j, const V2& u, double depth) {
 TEST(EllipseStiffness, ForceAndTorquesAreMinusTheGradientOfTheDepthPotential) {
   ContactSpec spec;
   spec.restitution = 1.0;
-  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-4);
+  const auto law = test::make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{1e-4};
   const double kn = spec.kn_over_P, h = 1e-6;
   RandomStream rng(2024);
   for (double alpha : {1.5, 3.0, 10.0, 20.0}) {
@@ -123,7 +124,7 @@ TEST(EllipseStiffness, ForceAndTorquesAreMinusTheGradientOfTheDepthPotential) {
       const double ti = diff([](Body& bi, Body&, double e) { bi.theta += e; });
       const double tj = diff([](Body&, Body& bj, double e) { bj.theta += e; });
       PairSystem s = two_ellipses(i, j);
-      const Loads l = loads(s, law);
+      const Loads l = loads(s, law, ctx);
       const double scale = kn * c.overlap;
       worst_f = std::max({worst_f, (l.fi - fi).norm() / scale, (l.fj - fj).norm() / scale});
       worst_t = std::max({worst_t, std::abs(l.ti - ti) / (scale * (i.a + j.a)),
@@ -153,7 +154,8 @@ TEST(EllipseStiffness, ForceAndTorquesAreMinusTheGradientOfTheDepthPotential) {
 TEST(EllipseStiffness, NormalStiffnessIsKnForEveryGeometry) {
   ContactSpec spec;
   spec.restitution = 1.0;
-  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-4);
+  const auto law = test::make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{1e-4};
   const double kn = spec.kn_over_P, eps = 1e-7;
   RandomStream rng(99);
   double lo = 1e9, hi = 0;
@@ -165,12 +167,12 @@ TEST(EllipseStiffness, NormalStiffnessIsKnForEveryGeometry) {
     i.x = V2(500, 500);
     place(i, j, unit(rng.uniform(0, 2 * kPi)), 1e-6);
     PairSystem s = two_ellipses(i, j);
-    const Loads l0 = loads(s, law);
+    const Loads l0 = loads(s, law, ctx);
     if (l0.fi.norm() == 0) continue;  // (the centre-line depth can leave the pair just apart)
     const V2 nrm = l0.fi.normalized();
     s.p.x[0] -= eps * nrm.x();
     s.p.y[0] -= eps * nrm.y();
-    const Loads l1 = loads(s, law);
+    const Loads l1 = loads(s, law, ctx);
     const double ratio = (l1.fi - l0.fi).dot(nrm) / (kn * eps);
     lo = std::min(lo, ratio);
     hi = std::max(hi, ratio);
@@ -223,7 +225,8 @@ Built build(Body i, Body j, double psi, double delta) {
 TEST(EllipseStiffness, TipOnAFlatSideHasTheConstructedForceAndTorques) {
   ContactSpec spec;
   spec.restitution = 1.0;
-  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-4);
+  const auto law = test::make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{1e-4};
   const double kn = spec.kn_over_P;
   const double psi = 80.0 * kPi / 180.0;
   const Built g = build(body(1.0, 3.0, psi + kPi + 8.0 * kPi / 180.0), body(1.0, 3.0, 0.0), psi, 1e-3);
@@ -233,7 +236,7 @@ TEST(EllipseStiffness, TipOnAFlatSideHasTheConstructedForceAndTorques) {
   ASSERT_NEAR((c.normal - g.n).norm(), 0.0, 1e-10);
   ASSERT_NEAR((c.point - g.point).norm(), 0.0, 1e-10);
   PairSystem s = two_ellipses(g.i, g.j);
-  const Loads l = loads(s, law);
+  const Loads l = loads(s, law, ctx);
   const V2 F = kn * g.delta * g.n;
   const double f = kn * g.delta, lever = g.i.a;
   EXPECT_NEAR((l.fi - F).norm(), 0.0, 1e-9 * f);
@@ -263,7 +266,8 @@ TEST(EllipseStiffness, FrictionalContactActsAtTheConstructedPointWithBothDashpot
       spec.friction = 10.0;
       spec.clamp_normal = clamp;
       const double dt = 1e-4;
-      const auto law = test::make_law<FrictionalDiscs>(spec, dt);
+      const auto law = test::make_law<FrictionalDiscs>(spec);
+      const StepContext ctx{dt};
       const double kn = spec.kn_over_P, kt = spec.kt_over_kn * kn;
       const double psi = 100.0 * kPi / 180.0;
       const Built g = build(body(1.1, alpha, psi + kPi + 40.0 * kPi / 180.0), body(0.9, alpha, 0.3), psi, 2e-3);
@@ -272,7 +276,7 @@ TEST(EllipseStiffness, FrictionalContactActsAtTheConstructedPointWithBothDashpot
       const V2 vi = -0.2 * g.n + 1.0 * V2(-g.n.y(), g.n.x()), vj = 0.1 * V2(-g.n.y(), g.n.x());
       s.p.vx[0] = vi.x(), s.p.vy[0] = vi.y(), s.p.omega[0] = 0.3;
       s.p.vx[1] = vj.x(), s.p.vy[1] = vj.y(), s.p.omega[1] = -0.2;
-      const Loads l = loads(s, law);
+      const Loads l = loads(s, law, ctx);
       const V2 n = g.n, t(-n.y(), n.x());
       const V2 ri = g.point - g.i.x, rj = g.point - g.j.x;
       auto spin = [](double w, const V2& r) { return V2(-w * r.y(), w * r.x()); };
@@ -355,7 +359,8 @@ double collision_restitution(bool ellipses, double alpha, double e, bool clamp, 
   const double m_n = 1.0 / (s.p.inv_mass[0] + s.p.inv_mass[1] + li * li * s.p.inv_inertia[0] +
                             lj * lj * s.p.inv_inertia[1]);
   const double tc = collision_time(m_n, kn), dt = tc / steps_per_tc;
-  const auto law = test::make_law<FrictionlessDiscs>(spec, dt);
+  const auto law = test::make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{dt};
   auto normal_velocity = [&](const EllipseContact& g) {
     const V2 ri = g.point - V2(s.p.x[0], s.p.y[0]), rj = g.point - V2(s.p.x[1], s.p.y[1]);
     const V2 u = V2(s.p.vx[0] - s.p.omega[0] * ri.y(), s.p.vy[0] + s.p.omega[0] * ri.x()) -
@@ -366,7 +371,7 @@ double collision_restitution(bool ellipses, double alpha, double e, bool clamp, 
     return ellipse_contact(Ellipse{{s.p.x[0], s.p.y[0]}, s.p.radius[0], s.p.minor[0], s.p.theta[0]},
                            Ellipse{{s.p.x[1], s.p.y[1]}, s.p.radius[1], s.p.minor[1], s.p.theta[1]});
   };
-  test::start(s, law);
+  test::start(s, law, ctx);
   double before = 0, after = 0;
   bool touched = false;
   EllipseContact last{};

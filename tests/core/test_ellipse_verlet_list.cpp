@@ -322,10 +322,11 @@ TEST(EllipseVerletList, SpringsSurviveRebuildsAsIfRebuiltEveryStep) {
   ContactSpec spec;
   spec.kn_over_P = 100;
   const double dt = 2e-3;
-  const auto law = test::make_law<FrictionalDiscs>(spec, dt);
+  const auto law = test::make_law<FrictionalDiscs>(spec);
+  const StepContext ctx{dt};
   PairSystem b = a;
-  test::start(a, law);
-  test::start(b, law);
+  test::start(a, law, ctx);
+  test::start(b, law, ctx);
   const std::int64_t builds0 = a.builds;
   double worst = 0, scale = 0;
   int with_spring = 0;
@@ -335,7 +336,7 @@ TEST(EllipseVerletList, SpringsSurviveRebuildsAsIfRebuiltEveryStep) {
     drift(b.p, b.box, dt);
     b.rebuild(0.0, 0.0, true);
     b.zero_forces();
-    b.add_contact_forces(law);
+    b.add_contact_forces(law, ctx);
     kick(b.p, 0.5 * dt);
     for (std::size_t i = 0; i < a.p.size(); ++i) {
       worst = std::max({worst, std::abs(a.p.fx[i] - b.p.fx[i]), std::abs(a.p.fy[i] - b.p.fy[i]),

@@ -37,8 +37,9 @@ EnergyRun run_gas(double dt_over_tc, double total_time = 2.0, std::uint64_t seed
   spec.friction = 0.0;
   const double kn = spec.kn_over_P;
   const double tc = collision_time(0.5 * lightest_mass(s.p), kn), dt = dt_over_tc * tc;
-  const auto law = make_law<FrictionlessDiscs>(spec, dt);
-  start(s, law);
+  const auto law = make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{dt};
+  start(s, law, ctx);
   EnergyRun out;
   out.omega_dt = kPi * dt_over_tc;
   out.e0 = kinetic_energy(s.p) + elastic_energy(s, kn);
@@ -152,9 +153,10 @@ FrictionalRun run_frictional_gas(double dt_over_tc, std::uint64_t seed, double t
   spec.friction = 0.4;
   const double kn = spec.kn_over_P, kt = spec.kt_over_kn * kn;
   const double tc = collision_time(0.5 * lightest_mass(s.p), kn), dt = dt_over_tc * tc;
-  const auto law = make_law<FrictionalDiscs>(spec, dt);
+  const auto law = make_law<FrictionalDiscs>(spec);
+  const StepContext ctx{dt};
   std::vector<ContactRecord> rec;
-  start(s, law);
+  start(s, law, ctx);
   FrictionalRun out;
   out.e0 = kinetic_energy(s.p) + elastic_energy(s, kn, kt);
   double low = out.e0, e = out.e0;

@@ -32,11 +32,12 @@ TYPED_TEST(CoulombCap, TangentialForceNeverExceedsMuTimesNormalForce) {
   spec.restitution = 0.5;
   spec.friction = is_frictional<Law> ? 0.4 : 0.0;
   const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
-  const Law law = make_law<Law>(spec, dt);
+  const Law law = make_law<Law>(spec);
+  const StepContext at_dt{dt};
   const double mu = spec.friction;
   RandomStream rng(99);
   std::vector<ContactRecord> rec;
-  start(s, law);
+  start(s, law, at_dt);
   long stick = 0, slip = 0, checked = 0, zero_normal = 0;
   double worst = 0;  // max of |f_t| / (mu |f_n|) (frictional) or |f_t| / |F| (frictionless)
   for (int step = 0; step < 5000; ++step) {
@@ -118,7 +119,8 @@ TEST(CoulombSpring, PressedAndShearedContactSticksThenSlidesAtMuFn) {
     spec.friction = 0.4;
     const double m_eff = s.p.mass[0];  // the wall is infinitely heavy
     const double dt = collision_time(m_eff, spec.kn_over_P) / 50.0;
-    const auto law = make_law<FrictionalDiscs>(spec, dt);
+    const auto law = make_law<FrictionalDiscs>(spec);
+    const StepContext at_dt{dt};
     const double kn = spec.kn_over_P, kt = spec.kt_over_kn * kn, mu = spec.friction;
     // The tangential dashpot of PHYSICS.md section 2: the classical
     // zeta_t = 2 beta(e) sqrt(m_ij k_t), beta(e) = -ln e / sqrt(pi^2 + ln^2 e),
@@ -131,7 +133,7 @@ TEST(CoulombSpring, PressedAndShearedContactSticksThenSlidesAtMuFn) {
     auto evaluate = [&](double w) {
       s.p.omega[0] = w;
       s.zero_forces();
-      s.add_contact_forces(law);
+      s.add_contact_forces(law, at_dt);
       EXPECT_NEAR(s.p.fy[0], fn, 1e-12 * fn);
       EXPECT_NEAR(s.p.torque[0], a_b * s.p.fx[0], 1e-12 * cap);
       return s.p.fx[0];
@@ -217,7 +219,8 @@ TEST(CoulombSpring, CapSlipDirectionAndSpringResetAtRandomOrientations) {
   long stick_checked = 0, slide_checked = 0, slide_positive = 0, slide_negative = 0;
   for (double e : {1.0, 0.5}) {
     spec.restitution = e;
-    const auto law = make_law<FrictionalDiscs>(spec, dt);
+    const auto law = make_law<FrictionalDiscs>(spec);
+    const StepContext at_dt{dt};
     const double log_e = std::log(e), beta = -log_e / std::sqrt(kPi * kPi + log_e * log_e);
     const double zeta_t = 2.0 * beta * std::sqrt(ma * mb / (ma + mb) * kt);
     for (int trial = 0; trial < 24; ++trial) {
@@ -257,7 +260,7 @@ TEST(CoulombSpring, CapSlipDirectionAndSpringResetAtRandomOrientations) {
         for (int step = 0; step < phase_steps; ++step) {
           std::vector<ContactRecord> rec;
           s.zero_forces();
-          s.add_contact_forces(law, ContactRecorder{&rec});
+          s.add_contact_forces(law, at_dt, ContactRecorder{&rec});
           ASSERT_EQ(rec.size(), 1u);
           const std::uint32_t i = rec[0].i, j = rec[0].j;
           const auto& p = s.p;
@@ -336,12 +339,13 @@ TEST(FrictionlessDiscs, CentralForcesExertNoTorqueAndMatchAZeroCap) {
   spec.kn_over_P = 1e4;
   spec.restitution = 0.5;
   const double dt = collision_time(0.5 * lightest_mass(a.p), spec.kn_over_P) / 50.0;
-  const auto frictionless = make_law<FrictionlessDiscs>(spec, dt);
-  auto zero_cap = make_law<FrictionalDiscs>(spec, dt);
+  const auto frictionless = make_law<FrictionlessDiscs>(spec);
+  const StepContext at_dt{dt};
+  auto zero_cap = make_law<FrictionalDiscs>(spec);
   zero_cap.tangential.mu = 0.0;
   std::vector<ContactRecord> rec;
-  start(a, frictionless, ContactRecorder{&rec});
-  start(b, zero_cap);
+  start(a, frictionless, at_dt, ContactRecorder{&rec});
+  start(b, zero_cap, at_dt);
   ASSERT_GT(rec.size(), a.p.size()) << "the squeezed block should be in contact everywhere";
   double f_max = 0, spin_max = 0;
   for (std::size_t i = 0; i < a.p.size(); ++i) {

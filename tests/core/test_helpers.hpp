@@ -38,16 +38,18 @@ template <class Law>
 inline constexpr bool is_frictional = Law::needs_history;
 
 // A law of the requested type from a contact spec (P = 1, so k_n = kn_over_P),
-// through the same selector the replica uses. The frictionless law forces
-// mu_p = 0; the frictional one needs mu_p > 0 (default 0.4 if unset).
+// through the same selector the replica uses. The normal law is the type's; a
+// frictionless law forces mu_p = 0, a frictional one needs mu_p > 0 (default
+// 0.4 if unset).
 template <class Law>
-Law make_law(ContactSpec spec, double dt) {
-  if constexpr (std::is_same_v<Law, FrictionlessDiscs>) {
+Law make_law(ContactSpec spec) {
+  spec.normal = Law::NormalLawType::kind;
+  if constexpr (!Law::needs_history) {
     spec.friction = 0.0;
   } else {
     if (spec.friction == 0.0) spec.friction = 0.4;
   }
-  return std::get<Law>(select_contact_law(spec, 1.0, dt));
+  return std::get<Law>(select_contact_law(spec, 1.0));
 }
 
 // Disc of density 1 (mass = area), I = m r^2 / 2, id = index.
@@ -92,10 +94,10 @@ inline PairSystem two_discs(double ra, double rb, double distance, double va, do
 
 // First force evaluation (the replica's forces_valid = false path).
 template <class Law, class Observer = NoContactObserver>
-void start(PairSystem& s, const Law& law, Observer&& observe = {}) {
+void start(PairSystem& s, const Law& law, const StepContext& ctx, Observer&& observe = {}) {
   s.rebuild(0.0, 0.0, Law::needs_history);
   s.zero_forces();
-  s.add_contact_forces(law, std::forward<Observer>(observe));
+  s.add_contact_forces(law, ctx, std::forward<Observer>(observe));
 }
 
 // One velocity-Verlet step exactly as the brief (and the replica) sequence it.
@@ -106,7 +108,7 @@ void verlet_step(PairSystem& s, const Law& law, double dt, Observer&& observe = 
   drift(s.p, s.box, dt);
   s.rebuild_if_needed(0.0, 0.0, Law::needs_history);
   s.zero_forces();
-  s.add_contact_forces(law, std::forward<Observer>(observe));
+  s.add_contact_forces(law, StepContext{dt}, std::forward<Observer>(observe));
   kick(s.p, h);
 }
 

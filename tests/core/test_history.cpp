@@ -47,6 +47,7 @@ std::vector<std::array<double, 3>> forces_by_id(const ParticleStore& p) {
 struct ShearedPacking {
   PairSystem s = make_packing(PackingSpec{});
   FrictionalDiscs law;
+  StepContext ctx;
   double dt = 0, u_top = 10.0;
   ShearedPacking() {
     s.reorder_every = 0;  // rebuilds inside steps keep order; tests reorder explicitly
@@ -55,9 +56,10 @@ struct ShearedPacking {
     spec.restitution = 0.5;
     spec.friction = 0.4;
     dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
-    law = make_law<FrictionalDiscs>(spec, dt);
+    law = make_law<FrictionalDiscs>(spec);
+    ctx = {dt};
     for (std::size_t i = s.p.top_begin(); i < s.p.size(); ++i) s.p.vx[i] = u_top;
-    start(s, law);
+    start(s, law, ctx);
   }
   template <class BeforeRebuild, class AfterRebuild>
   void step(BeforeRebuild&& before, AfterRebuild&& after) {
@@ -68,7 +70,7 @@ struct ShearedPacking {
     before();
     after(s.rebuild_if_needed(0.0, 0.0, true));
     s.zero_forces();
-    s.add_contact_forces(law);
+    s.add_contact_forces(law, ctx);
     kick(s.p, 0.5 * dt);
   }
   void step() {
@@ -88,6 +90,7 @@ TEST(ContactHistory, SpringsSurviveRebuildsAndReorders) {
   ShearedPacking sim;
   PairSystem& s = sim.s;
   const auto& law = sim.law;
+  const StepContext ctx = sim.ctx;
   long compared = 0, from_higher_id = 0, reordered = 0;
   for (int step = 1; step <= 3000; ++step) {
     sim.step();
@@ -117,10 +120,10 @@ TEST(ContactHistory, SpringsSurviveRebuildsAndReorders) {
     // 1e-12 of the largest force (a few hundred roundings of 1e-16 at most).
     PairSystem a = untouched;
     a.zero_forces();
-    a.add_contact_forces(law);
+    a.add_contact_forces(law, ctx);
     PairSystem b = s;
     b.zero_forces();
-    b.add_contact_forces(law);
+    b.add_contact_forces(law, ctx);
     const auto fa = forces_by_id(a.p), fb = forces_by_id(b.p);
     double scale = 0;
     for (const auto& f : fa) scale = std::max({scale, std::abs(f[0]), std::abs(f[1]), std::abs(f[2])});

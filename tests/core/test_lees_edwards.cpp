@@ -192,11 +192,11 @@ TEST(LeesEdwardsList, MissesNoContactUnderShearUntilARebuildIsDue) {
 }
 
 // The frictional law of the contact tests (mu_p = 0.4, e = 0.3).
-FrictionalDiscs frictional_law(double dt) {
+FrictionalDiscs frictional_law() {
   ContactSpec spec;
   spec.friction = 0.4;
   spec.restitution = 0.3;
-  return make_law<FrictionalDiscs>(spec, dt);
+  return make_law<FrictionalDiscs>(spec);
 }
 
 // Two touching discs, once straddling the sheared boundary and once the same
@@ -204,7 +204,8 @@ FrictionalDiscs frictional_law(double dt) {
 // velocity): the same force, torque and tangential spring, step after step.
 TEST(LeesEdwardsContact, AcrossTheBoundaryEqualsTheSameContactInside) {
   const double lx = 10.0, ly = 8.0, rate = 0.5, dt = 1e-3;
-  const auto law = frictional_law(dt);
+  const auto law = frictional_law();
+  const StepContext ctx{dt};
   auto pair = [&](bool across) {
     PairSystem s;
     s.reorder_every = 0;
@@ -239,11 +240,11 @@ TEST(LeesEdwardsContact, AcrossTheBoundaryEqualsTheSameContactInside) {
     drift(s.p, s.box, dt);
     s.rebuild_if_needed(0.0, 0.0, true);
     s.zero_forces();
-    s.add_contact_forces(law);
+    s.add_contact_forces(law, ctx);
     kick(s.p, 0.5 * dt);
   };
-  start(a, law);
-  start(b, law);
+  start(a, law, ctx);
+  start(b, law, ctx);
   for (int step = 0; step < 200; ++step) {
     for (int i = 0; i < 2; ++i) {
       ASSERT_NEAR(a.p.fx[i], b.p.fx[i], 1e-9 * std::abs(b.p.fx[0]) + 1e-12) << "step " << step;
@@ -266,7 +267,8 @@ TEST(LeesEdwardsContact, AcrossTheBoundaryEqualsTheSameContactInside) {
 // takes the nearest image of every pair (the same list with no span).
 TEST(LeesEdwardsContact, PairsInsideTheImageFreeBandNeedNoImage) {
   const double skin = 0.3, lx = 12.0, ly = 10.0, dt = 1e-3;
-  const auto law = frictional_law(dt);
+  const auto law = frictional_law();
+  const StepContext ctx{dt};
   PairSystem s = make_le_cloud(lx, ly, 120, 0.0, 21);
   s.list = VerletList(skin);
   RandomStream rng(22);
@@ -307,11 +309,11 @@ TEST(LeesEdwardsContact, PairsInsideTheImageFreeBandNeedNoImage) {
     ParticleStore q = s.p;
     PairHistory h = s.history;
     s.zero_forces();
-    add_pair_forces(s.p, s.box, list, s.history, law);
+    add_pair_forces(s.p, s.box, list, s.history, law, ctx);
     std::fill(q.fx.begin(), q.fx.end(), 0.0);
     std::fill(q.fy.begin(), q.fy.end(), 0.0);
     std::fill(q.torque.begin(), q.torque.end(), 0.0);
-    add_pair_forces(q, s.box, every_pair_imaged, h, law);
+    add_pair_forces(q, s.box, every_pair_imaged, h, law, ctx);
     ASSERT_EQ(s.p.fx, q.fx) << "step " << step;
     ASSERT_EQ(s.p.fy, q.fy) << "step " << step;
     ASSERT_EQ(s.p.torque, q.torque) << "step " << step;

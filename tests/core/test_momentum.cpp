@@ -83,8 +83,9 @@ TYPED_TEST(Momentum, LinearMomentumConservedToRoundOff) {
   PairSystem s = make_gas(g);
   const ContactSpec spec = gas_contacts(is_frictional<Law>);
   const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
-  const Law law = make_law<Law>(spec, dt);
-  start(s, law);
+  const Law law = make_law<Law>(spec);
+  const StepContext ctx{dt};
+  start(s, law, ctx);
   const Totals t0 = totals(s.p);
   RoundOffBound bound;
   double ke0 = kinetic_energy(s.p);
@@ -119,9 +120,10 @@ TYPED_TEST(Momentum, ContactForcesSumToZero) {
   }
   const ContactSpec spec = gas_contacts(is_frictional<Law>);
   const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
-  const Law law = make_law<Law>(spec, dt);
+  const Law law = make_law<Law>(spec);
+  const StepContext ctx{dt};
   std::vector<ContactRecord> rec;
-  start(s, law);
+  start(s, law, ctx);
   for (int n = 0; n < 200; ++n) {
     rec.clear();
     verlet_step(s, law, dt, ContactRecorder{&rec});
@@ -159,8 +161,9 @@ TYPED_TEST(Momentum, AngularMomentumConservedAwayFromPeriodicBoundary) {
   PairSystem s = make_gas(g);
   const ContactSpec spec = gas_contacts(is_frictional<Law>);
   const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
-  const Law law = make_law<Law>(spec, dt);
-  start(s, law);
+  const Law law = make_law<Law>(spec);
+  const StepContext ctx{dt};
+  start(s, law, ctx);
   const Totals t0 = totals(s.p);
   RoundOffBound bound;
   double spin_exchange = 0;  // sum |torque| dt: how much spin the contacts moved around
@@ -199,8 +202,9 @@ TYPED_TEST(Momentum, PeriodicCrossingBreaksOrbitalAngularMomentum) {
   PairSystem s = make_gas(g);
   const ContactSpec spec = gas_contacts(is_frictional<Law>);
   const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
-  const Law law = make_law<Law>(spec, dt);
-  start(s, law);
+  const Law law = make_law<Law>(spec);
+  const StepContext ctx{dt};
+  start(s, law, ctx);
   const Totals t0 = totals(s.p);
   RoundOffBound bound;
   int wraps = 0;

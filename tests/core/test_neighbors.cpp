@@ -141,12 +141,13 @@ TEST(PairList, DiscLoopRefusesAListWhoseOwnersAreNotIndexed) {
   h.resize(l.pairs());
   ContactSpec spec;
   spec.friction = 0.0;
-  const FrictionlessDiscs law = std::get<FrictionlessDiscs>(select_contact_law(spec, 1.0, 1e-3));
-  EXPECT_NO_THROW(add_pair_forces(s.p, s.box, l, h, law));
+  const FrictionlessDiscs law = std::get<FrictionlessDiscs>(select_contact_law(spec, 1.0));
+  const StepContext ctx{1e-3};
+  EXPECT_NO_THROW(add_pair_forces(s.p, s.box, l, h, law, ctx));
   l.neighbor.push_back(l.neighbor.back());  // a slot added without index_owners()
   l.offset.back() += 1;
   h.resize(l.pairs());
-  EXPECT_THROW(add_pair_forces(s.p, s.box, l, h, law), std::logic_error);
+  EXPECT_THROW(add_pair_forces(s.p, s.box, l, h, law, ctx), std::logic_error);
 }
 
 TEST(VerletList, MatchesAllPairsAfterRandomMoves) {

@@ -104,8 +104,9 @@ TEST(OverdampedDrag, ForceAndTorqueBalanceHoldOnEveryParticle) {
   PairSystem s = test::squeezed_disc_block([](std::size_t) { return 1.15; });
   ContactSpec spec;
   spec.restitution = 1.0;
-  const auto law = test::make_law<FrictionalDiscs>(spec, 1e-3);
-  test::start(s, law);
+  const auto law = test::make_law<FrictionalDiscs>(spec);
+  const StepContext ctx{1e-3};
+  test::start(s, law, ctx);
   for (int k = 0; k < 5; ++k) test::verlet_step(s, law, 1e-3);
   int touching = 0;
   for (std::size_t i = 0; i < s.p.size(); ++i) touching += std::abs(s.p.torque[i]) > 1e-6;
@@ -148,7 +149,8 @@ double alternating_growth(double dt_fraction) {
   spec.kn_over_P = kn;
   spec.restitution = 1.0;
   spec.friction = 0.0;
-  const auto law = test::make_law<FrictionlessDiscs>(spec, 1e-3);
+  const auto law = test::make_law<FrictionlessDiscs>(spec);
+  const StepContext ctx{1e-3};
   const StokesDragParams params{1.0, DragScaling::source};
   const DiscDrag drag = DiscDrag::make(params, d);
   const double dt = dt_fraction * overdamped_step_limit(drag.force_coeff, drag.torque_coeff, 0.5 * d, kn, 0.5, false, 2);
@@ -158,13 +160,13 @@ double alternating_growth(double dt_fraction) {
     return std::abs(a) / n;
   };
   const double a0 = amplitude();
-  test::start(s, law);
+  test::start(s, law, ctx);
   for (int step = 0; step < 200; ++step) {
     overdamped_velocities(s.p, {0.0, 0.0}, params);
     drift(s.p, s.box, dt);
     s.rebuild_if_needed(0.0, 0.0, false);
     s.zero_forces();
-    s.add_contact_forces(law);
+    s.add_contact_forces(law, ctx);
   }
   return amplitude() / a0;
 }

@@ -82,10 +82,11 @@ Measured collide(double e, double mass_ratio, bool clamp, double dt_over_tc = 1.
   spec.restitution = e;
   spec.clamp_normal = clamp;
   const double tc = collision_time(mij, spec.kn_over_P), dt = dt_over_tc * tc;
-  const Law law = make_law<Law>(spec, dt);
+  const Law law = make_law<Law>(spec);
+  const StepContext ctx{dt};
   PairSystem s = two_discs(ra, rb, (ra + rb) * (1.0 - 1e-13), mb / (ma + mb), -ma / (ma + mb));
   const double u_before = s.p.vx[1] - s.p.vx[0];
-  start(s, law);
+  start(s, law, ctx);
   Measured out{0, 0, 0, std::sqrt(spec.kn_over_P / mij), dt, 0};
   int overlap_evals = 0, force_evals = 0;
   for (int step = 0; step < 100000; ++step) {
@@ -220,7 +221,7 @@ namespace {
 TEST(TangentialDashpot, TakesTheClassicalDampingRatioWhateverTheNormalLaw) {
   // The default tangential stiffness is PHYSICS.md's k_t = k_n / 2 (a mu(I)
   // run cannot tell: k_t = k_n moves mu by < 0.007 at I = 0.01-0.2).
-  EXPECT_EQ(make_law<FrictionalDiscs>(ContactSpec{}, 1e-4).tangential.kt, 0.5 * ContactSpec{}.kn_over_P);
+  EXPECT_EQ(make_law<FrictionalDiscs>(ContactSpec{}).tangential.kt, 0.5 * ContactSpec{}.kn_over_P);
   for (const bool clamp : {true, false}) {
     for (const double e : {0.01, 0.1, 0.5, 1.0}) {
       ContactSpec spec;
@@ -228,7 +229,7 @@ TEST(TangentialDashpot, TakesTheClassicalDampingRatioWhateverTheNormalLaw) {
       spec.kt_over_kn = 0.5;
       spec.restitution = e;
       spec.clamp_normal = clamp;
-      const auto law = make_law<FrictionalDiscs>(spec, 1e-4);
+      const auto law = make_law<FrictionalDiscs>(spec);
       const double kt = 0.5 * 2e4, l = std::log(e);
       const double beta = -l / std::sqrt(kPi * kPi + l * l);
       EXPECT_NEAR(law.tangential.two_beta_sqrt_kt, 2.0 * beta * std::sqrt(kt), 1e-12 * std::sqrt(kt))

@@ -20,10 +20,10 @@ namespace {
 struct PairForce {
   double fn, ft, spring;
 };
-PairForce evaluate(PairSystem& s, const FrictionalDiscs& law) {
+PairForce evaluate(PairSystem& s, const FrictionalDiscs& law, const StepContext& ctx) {
   std::vector<ContactRecord> rec;
   s.zero_forces();
-  s.add_contact_forces(law, ContactRecorder{&rec});
+  s.add_contact_forces(law, ctx, ContactRecorder{&rec});
   EXPECT_EQ(rec.size(), 1u) << "the pair must stay in contact";
   if (rec.size() != 1) return {0, 0, 0};
   const ContactRecord& c = rec[0];
@@ -66,7 +66,8 @@ TEST(FrameObjectivity, RigidlyCorotatingPairKeepsItsNormalAndTangentialForces) {
       for (double load_sign : {1.0, -1.0}) {
         SCOPED_TRACE(::testing::Message() << "e = " << e << ", Omega = " << omega << ", spring sign " << load_sign);
         spec.restitution = e;
-        const auto law = make_law<FrictionalDiscs>(spec, dt);
+        const auto law = make_law<FrictionalDiscs>(spec);
+        const StepContext ctx{dt};
         PairSystem s;
         s.reorder_every = 0;
         s.box = Box(lx);
@@ -87,7 +88,7 @@ TEST(FrameObjectivity, RigidlyCorotatingPairKeepsItsNormalAndTangentialForces) {
         s.p.omega[1] = load_sign * 0.3 / a1;  // |u_t| = 0.3
         PairForce f{};
         for (int k = 0; k < 100000; ++k) {
-          f = evaluate(s, law);
+          f = evaluate(s, law, ctx);
           if (std::abs(f.spring) >= target) break;
         }
         ASSERT_GE(std::abs(f.spring), target);
@@ -116,7 +117,7 @@ TEST(FrameObjectivity, RigidlyCorotatingPairKeepsItsNormalAndTangentialForces) {
           }
           rebuilds += s.rebuild_if_needed(0.0, 0.0, true);
           ASSERT_EQ(s.list.pairs().neighbor.size(), 1u);
-          const PairForce g = evaluate(s, law);
+          const PairForce g = evaluate(s, law, ctx);
           // The spring is a scalar along t, the same from either side of the pair.
           worst_fn = std::max(worst_fn, std::abs(g.fn - fn));
           worst_ft = std::max(worst_ft, std::abs(g.ft - ft0));
@@ -171,7 +172,8 @@ TEST(Rolling, DiscRollingOnAWallParticleLoadsNoSpring) {
           SCOPED_TRACE(::testing::Message() << "e = " << e << (top ? ", under the moving top row" : ", on the bottom row")
                                             << ", Omega_c = " << omega_c << (rolling ? "" : ", not spinning"));
           spec.restitution = e;
-          const auto law = make_law<FrictionalDiscs>(spec, dt);
+          const auto law = make_law<FrictionalDiscs>(spec);
+          const StepContext ctx{dt};
           const double U = top ? 1.5 : 0.0;
           PairSystem s;
           s.reorder_every = 0;
@@ -212,7 +214,7 @@ TEST(Rolling, DiscRollingOnAWallParticleLoadsNoSpring) {
             place(n * dt);
             s.rebuild_if_needed(0.0, 0.0, true);
             ASSERT_EQ(s.list.pairs().neighbor.size(), 1u);
-            const PairForce f = evaluate(s, law);
+            const PairForce f = evaluate(s, law, ctx);
             ASSERT_NEAR(f.fn, fn, 1e-11 * fn) << "step " << n;
             worst_ft = std::max(worst_ft, std::abs(f.ft));
             worst_spring = std::max(worst_spring, kt * std::abs(f.spring));

@@ -69,8 +69,9 @@ Oscillation oscillate(double e, double dt_factor, double u0, int steps) {
   ContactSpec spec;
   spec.kn_over_P = kn;
   spec.restitution = e;
-  const Law law = make_law<Law>(spec, dt);
-  start(s, law);
+  const Law law = make_law<Law>(spec);
+  const StepContext ctx{dt};
+  start(s, law, ctx);
   Oscillation out;
   for (int n = 1; n <= steps; ++n) {
     verlet_step(s, law, dt);
@@ -127,10 +128,11 @@ PackingRun run_packing_at(double factor, double e, int steps) {
   spec.friction = is_frictional<Law> ? 0.4 : 0.0;
   const double kt_over_kn = is_frictional<Law> ? spec.kt_over_kn : 0.0;
   const double dt = factor * verlet_step_limit(lightest_mass(s.p), spec.kn_over_P, kt_over_kn, e, 6);
-  const Law law = make_law<Law>(spec, dt);
+  const Law law = make_law<Law>(spec);
+  const StepContext ctx{dt};
   const double kt = kt_over_kn * spec.kn_over_P;
   std::vector<ContactRecord> rec;
-  start(s, law);
+  start(s, law, ctx);
   const double e0 = kinetic_energy(s.p) + elastic_energy(s, spec.kn_over_P, kt);
   PackingRun out;
   std::vector<int> z(s.p.size());

@@ -8,8 +8,10 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
+#include "contact/contact_law.hpp"
 #include "stability.hpp"
 
 namespace rheo2d {
@@ -455,6 +457,36 @@ TEST(SceneReader, DottedKeysAndInlineTablesAreTheSameTables) {
   EXPECT_TRUE(contains(only_error("contact.frction = 0.25\n").message, "did you mean 'friction'?"));
 }
 
+// The contact laws by name: the table's names are the allowed values, a typo
+// is named with them and a suggestion, and friction = 0 / tangential = "none"
+// follow the rule of ContactSpec (scene.hpp).
+TEST(SceneReader, ContactLawsAreReadByNameFromTheLawTable) {
+  const Scene d = read_scene_string("");
+  EXPECT_EQ(d.contact.normal, NormalLaw::linear);
+  EXPECT_EQ(d.contact.tangential, TangentialLaw::coulomb_spring);
+  const Scene h = read_scene_string("[contact]\nnormal = \"hertz\"\n");
+  EXPECT_EQ(h.contact.normal, NormalLaw::hertz);
+  EXPECT_TRUE(std::holds_alternative<HertzFrictional>(select_contact_law(h.contact, 1.0)));
+  const Scene n = read_scene_string("[contact]\ntangential = \"none\"\nfriction = 0\n");
+  EXPECT_EQ(n.contact.tangential, TangentialLaw::none);
+
+  const auto typo = only_error("[contact]\nnormal = \"herz\"\n");
+  EXPECT_EQ(typo.key, "contact.normal");
+  EXPECT_EQ(typo.line, 2);
+  EXPECT_TRUE(contains(typo.message, "is not one of \"linear\", \"hertz\"")) << typo.message;
+  EXPECT_TRUE(contains(typo.message, "did you mean \"hertz\"?")) << typo.message;
+  const auto tangential = only_error("[contact]\ntangential = \"coulomb\"\n");
+  EXPECT_EQ(tangential.key, "contact.tangential");
+  EXPECT_TRUE(contains(tangential.message, "\"coulomb_spring\", \"none\"")) << tangential.message;
+  const auto wrong_type = only_error("[contact]\nnormal = 1\n");
+  EXPECT_TRUE(contains(wrong_type.message, "one of \"linear\", \"hertz\"")) << wrong_type.message;
+
+  // A friction nothing would apply is refused, on the tangential key.
+  const auto frictionless = only_error("[contact]\ntangential = \"none\"\nfriction = 0.4\n");
+  EXPECT_EQ(frictionless.key, "contact.tangential");
+  EXPECT_TRUE(contains(frictionless.message, "set friction = 0")) << frictionless.message;
+}
+
 TEST(SceneReader, RoundTripOfANonDefaultScene) {
   Scene s;
   s.name = "round \"trip\" \\ test\n\xCF\x86";  // quotes, backslash, newline, UTF-8 phi
@@ -464,7 +496,7 @@ TEST(SceneReader, RoundTripOfANonDefaultScene) {
   s.sizes.size_ratio = 1.7;
   s.sizes.big_area_fraction = 0.35;
   s.sizes.polydispersity = 0.3;
-  s.contact = {123456.789, 0.1 + 0.2, 1.0, 1.0 / 3.0, false};
+  s.contact = {NormalLaw::hertz, TangentialLaw::coulomb_spring, 123456.789, 0.1 + 0.2, 1.0, 1.0 / 3.0, false};
   s.cell = {Boundary::walls, 2345, 51.25, 0.71, 0.33};  // (lees_edwards refuses the gravity below)
   s.walls.shape = WallShape::disc;
   s.walls.top_mass_factor = 2.5;

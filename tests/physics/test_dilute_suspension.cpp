@@ -83,7 +83,8 @@ DiluteResult run_dilute(double phi, double lx, std::uint64_t seed) {
   spec.friction = 0.0;
   const DiscDrag drag = DiscDrag::make(fluid, 1.0);
   const double dt = 0.05 * drag.force_coeff / kn;
-  const AnyContactLaw law = select_contact_law(spec, 1.0, dt);
+  const AnyContactLaw law = select_contact_law(spec, 1.0);
+  const StepContext ctx{dt};
   const auto& frictionless = std::get<FrictionlessDiscs>(law);
   const ImposedShearFlow flow{rate, 0.5 * height};
 
@@ -93,9 +94,9 @@ DiluteResult run_dilute(double phi, double lx, std::uint64_t seed) {
     s.zero_forces();
     contacts.clear();
     if (record)
-      s.add_contact_forces(frictionless, ContactRecorder{&contacts});
+      s.add_contact_forces(frictionless, ctx, ContactRecorder{&contacts});
     else
-      s.add_contact_forces(frictionless);
+      s.add_contact_forces(frictionless, ctx);
   };
   s.rebuild(strain, flow.y_bottom, false);
   forces(false);
