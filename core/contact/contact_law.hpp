@@ -29,7 +29,7 @@ struct ContactLaw {
   // and the spin terms of the contact point's velocity are along t, so they
   // drop out of u_n exactly (the disc loop skips them; computed, they leave
   // round-off torques ~1e-16 F a that spin frictionless discs up).
-  static constexpr bool central = !Tangential::tangential_force;
+  static constexpr bool central = Tangential::central;
 };
 
 template <class... Ts>

@@ -50,8 +50,8 @@
 // sqrt_m_eff (m_ij, the tangential dashpot's).
 // The traits of the composed ContactLaw (contact_law.hpp) come from the
 // tangential law: needs_history (a spring per list slot, forgotten when the
-// pair parts) and tangential_force (without one a disc contact is central:
-// `central`, no torque, the spin terms skipped). A normal law has none.
+// pair parts) and central (no tangential force, so a disc contact exerts no
+// torque and the spin terms are skipped). A normal law has none.
 #include <cmath>
 #include <string_view>
 

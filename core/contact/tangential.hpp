@@ -1,7 +1,7 @@
 #pragma once
 // Tangential contact laws. Each says whether it needs per-pair history
-// (the pair loop stores none when it does not) and whether it exerts a
-// force at all (without one, a disc contact is central: no torque). Both return the tangential
+// (the pair loop stores none when it does not) and whether it is `central`:
+// no tangential force at all, so a disc contact exerts no torque. Both return the tangential
 // force along the contact's tangent t = z x n (f_t = ft t), given the normal
 // force fn, the pair's spring (its history slot) and the step. `kind`,
 // `name` and `make` as for normal laws (normal_spring_dashpot.hpp), the same
@@ -22,7 +22,7 @@ struct Frictionless {
   static constexpr TangentialLaw kind = TangentialLaw::none;
   static constexpr std::string_view name = "none";
   static constexpr bool needs_history = false;
-  static constexpr bool tangential_force = false;
+  static constexpr bool central = true;
   static Frictionless make(const ContactSpec&, double) { return {}; }
   template <class T>
   T force(const ContactKinematicsT<T>&, T, T&, const StepContext&) const {
@@ -49,7 +49,7 @@ struct CoulombSpring {
   static constexpr TangentialLaw kind = TangentialLaw::coulomb_spring;
   static constexpr std::string_view name = "coulomb_spring";
   static constexpr bool needs_history = true;
-  static constexpr bool tangential_force = true;
+  static constexpr bool central = false;
   double kt = 5e3;
   double two_beta_sqrt_kt = 0;  // zeta_t = this * sqrt(m_ij)
   double mu = 0.4;
