@@ -90,20 +90,28 @@ Provenance read_provenance(hid_t file) {
   return p;
 }
 
+// A table of rows written column by column: the integer column `key` (one
+// entry per row) sets the row count, every other column must match it.
+template <class Row, class Columns>
+std::vector<Row> read_rows(const h5::Group& g, const char* key, std::int64_t Row::*key_field, const Columns& columns) {
+  std::vector<hsize_t> dims;
+  std::vector<std::int64_t> keys = h5::read_dataset<std::int64_t>(g, key, &dims);
+  expect_shape(g, key, dims, {keys.size()});
+  std::vector<Row> rows(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) rows[i].*key_field = keys[i];
+  for (const auto& c : columns) {
+    std::vector<double> v = read_shaped<double>(g, c.name, {keys.size()});
+    for (std::size_t i = 0; i < v.size(); ++i) rows[i].*c.field = v[i];
+  }
+  return rows;
+}
+
 std::vector<Sample> read_timeseries(hid_t file) {
   h5::Group g = h5::open_group(file, "timeseries");
-  std::vector<hsize_t> dims;
-  std::vector<std::int64_t> steps = h5::read_dataset<std::int64_t>(g, "step", &dims);
-  expect_shape(g, "step", dims, {steps.size()});
-  std::vector<Sample> samples(steps.size());
-  for (std::size_t i = 0; i < steps.size(); ++i) samples[i].step = steps[i];
-  for (const Column& c : sample_columns()) {
-    std::vector<double> v = read_shaped<double>(g, c.name, {steps.size()});
-    for (std::size_t i = 0; i < v.size(); ++i) samples[i].*c.field = v[i];
-  }
+  std::vector<Sample> samples = read_rows(g, "step", &Sample::step, sample_columns());
   if (h5::exists(g, kPdfName)) {
     const std::size_t bins = kOrientationBins;
-    std::vector<double> v = read_shaped<double>(g, kPdfName, {steps.size(), bins});
+    std::vector<double> v = read_shaped<double>(g, kPdfName, {samples.size(), bins});
     for (std::size_t i = 0; i < samples.size(); ++i)
       std::copy_n(v.begin() + static_cast<std::ptrdiff_t>(i * bins), bins, samples[i].orientation_pdf.begin());
   }
@@ -113,16 +121,7 @@ std::vector<Sample> read_timeseries(hid_t file) {
 std::vector<OscillatoryPeriod> read_periods(hid_t file) {
   if (!h5::exists(file, "oscillatory")) return {};
   h5::Group g = h5::open_group(file, "oscillatory");
-  std::vector<hsize_t> dims;
-  std::vector<std::int64_t> index = h5::read_dataset<std::int64_t>(g, "index", &dims);
-  expect_shape(g, "index", dims, {index.size()});
-  std::vector<OscillatoryPeriod> periods(index.size());
-  for (std::size_t i = 0; i < index.size(); ++i) periods[i].index = index[i];
-  for (const auto& c : oscillatory_columns()) {
-    std::vector<double> v = read_shaped<double>(g, c.name, {index.size()});
-    for (std::size_t i = 0; i < v.size(); ++i) periods[i].*c.field = v[i];
-  }
-  return periods;
+  return read_rows(g, "index", &OscillatoryPeriod::index, oscillatory_columns());
 }
 
 Profiles read_profiles(hid_t file) {
