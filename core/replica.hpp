@@ -50,7 +50,8 @@ class Replica {
   // the top wall its height, shift and vertical velocity, a Lees–Edwards box
   // its offset; the clock and the strain start at 0 and every tangential
   // spring unloaded. Throws std::invalid_argument, changing nothing, for a
-  // state of another scene or a replica already prepared or started.
+  // state of another scene or a replica whose preparation has begun (also
+  // one that failed: its radii may be mid-swelling) or that has started.
   void start_from(const ParticleState& state);
 
   // Shear until the accumulated strain reaches `strain`, calling `on_sample`

@@ -27,5 +27,5 @@ rheo2d_test_folder(physics physics)
 # names every file under core/, parallel/ and driver/.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME ArchitectureMap
-         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture_map.py ${CMAKE_SOURCE_DIR})
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture_map.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(ArchitectureMap PROPERTIES LABELS unit)

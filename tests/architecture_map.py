@@ -8,7 +8,8 @@ Fails, naming the file and where to add it, when
   * a section names a file or folder that does not exist;
   * a folder under core/, parallel/ or driver/ is missing from the README's
     map (the code block under "## Architecture": a top folder at the start
-    of a line, "core/", its subfolders indented below it, "  contact/"),
+    of a line, "core/", each subfolder indented two spaces more than its
+    parent, "  contact/"),
     or the map lists a folder that does not exist.
 
 Usage: architecture_map.py SOURCE_DIR. The file system is walked (not git's
@@ -52,8 +53,10 @@ def architecture_sections(text):
         if line.startswith("#"):
             current = None
         elif current is not None and line.startswith("- "):
-            # "- `a.hpp`, `a.cpp` — what they hold": the names before the dash
-            sections[current][0].update(re.findall(r"`([^`\s]+)`", line.split(" — ")[0]))
+            # "- `a.hpp`, `a.cpp` — what they hold": the names before the dash;
+            # a line without one maps nothing (its backticks are description).
+            if " — " in line:
+                sections[current][0].update(re.findall(r"`([^`\s]+)`", line.split(" — ")[0]))
     return sections
 
 
@@ -63,16 +66,15 @@ def readme_folders(text):
     if not m:
         return None
     first = text[: m.start(1)].count("\n") + 1
-    folders, top = {}, None
+    # Nesting by indentation, two spaces a level: "core/" then "  contact/".
+    folders, parents = {}, []
     for k, line in enumerate(m.group(1).splitlines()):
         token = line.split()[0] if line.strip() else ""
         if not token.endswith("/"):
             continue  # a continuation line of a description
-        if not line[0].isspace():
-            top = token
-            folders[top] = first + k
-        elif top is not None:
-            folders[top + token] = first + k
+        depth = (len(line) - len(line.lstrip())) // 2
+        parents = parents[:depth] + [token]
+        folders["".join(parents)] = first + k
     return folders
 
 
@@ -113,9 +115,10 @@ def main():
             for depth in range(1, len(parts) + 1):
                 prefix = "/".join(parts[:depth]) + "/"
                 if prefix not in readme:
-                    top = parts[0] + "/"
-                    where = (f"as a line '{top}  what it holds' at the start of a line" if depth == 1 else
-                             f"indented below '{top}' as '  {prefix[len(top):]}  what it holds'")
+                    parent = "/".join(parts[: depth - 1]) + "/"
+                    where = (f"as a line '{prefix}  what it holds' at the start of a line" if depth == 1 else
+                             f"below '{parent}', indented {2 * (depth - 1)} spaces, as "
+                             f"'{parts[depth - 1]}/  what it holds'")
                     errors.append(f"{prefix} is not in README.md's architecture map: add it {where}")
         for folder, line in sorted(readme.items()):
             if not os.path.isdir(os.path.join(root, folder)):

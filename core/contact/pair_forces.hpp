@@ -39,7 +39,7 @@ template <class Law, class T>
   Fx = fn * c.nx - ft * c.ny;
   Fy = fn * c.ny + ft * c.nx;
 }
-// A central contact (discs): both dashpots see m_ij = 1 / inv_mass_sum.
+// A disc contact (no levers): both dashpots see m_ij = 1 / inv_mass_sum.
 template <class Law, class T>
 [[gnu::always_inline]] inline void contact_force(const Law& law, const StepContext& step, ContactKinematicsT<T>& c,
                                                  T ux, T uy, T inv_mass_sum, T& spring, T& Fx, T& Fy) {

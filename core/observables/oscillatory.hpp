@@ -63,7 +63,7 @@ struct OscillatoryPeriod {
   double eta1 = 0, eta2 = 0;      // eta', eta'' (stress x time; divide by eta_f for eta/eta_f)
   double abs_eta = 0;             // |eta*|
   double J_prime = 0;             // NaN if P <= 0 anywhere in the period
-  double accumulated_strain = 0;  // Gamma at t_start = 4 gamma0 k
+  double accumulated_strain = 0;  // the strain Gamma at t_start = 4 gamma0 k (the results column's name)
 };
 
 // The per-period fields by name and unit, one table for every writer and
