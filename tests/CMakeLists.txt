@@ -29,3 +29,7 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME ArchitectureMap
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture_map.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(ArchitectureMap PROPERTIES LABELS unit)
+# tools/same_results.py, the check that a change leaves results to the bit.
+add_test(NAME SameResultsTool
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/same_results_test.sh $<TARGET_FILE:rheo2d> ${PROJECT_SOURCE_DIR})
+set_tests_properties(SameResultsTool PROPERTIES LABELS unit)
