@@ -70,15 +70,31 @@ inline double contact_damping_ratio(double restitution, bool clamped) {
 // clamped to f >= 0 or not. The collision is self-similar in the impact
 // speed, so one dimensionless one gives e for all: in units where m = K = 1
 // and the impact speed is 1,
-//   x'' = -(x^{3/2} + beta sqrt(6) x^{1/4} x'),  x(0) = 0, x'(0) = 1,
+//   x'' = -(x^{3/2} + c x^{1/4} x'),  c = beta sqrt(6),  x(0) = 0, x'(0) = 1,
 // until x < 0; e = -x' then (the force vanishes at x = 0, and after a clamp
-// release x' is constant). No closed form: RK4, with the step graded down
-// near x = 0 where x^{1/4} is not smooth (h = 1e-3 min(1, max(1e-3, x/0.05))):
-// e to ~1e-8 (halving h changes it by less), ~0.2 ms per call. A creeping
-// unclamped collision that does not end within 4e6 steps counts as e = 0.
+// release x' is constant). The way in (and clamped, the way out to the
+// release) has no closed form: RK4 in time, with the step graded
+// down near x = 0 where x^{1/4} is not smooth (h = 1e-3 min(1, max(1e-3,
+// x/0.05))): e to ~1e-8 (halving h changes it by less).
+// Clamped, the pair is released at f = 0, i.e. at u = -x' / x^{5/4} = 1/c.
+// Unclamped, the way out is solved exactly instead: the equation is
+// invariant under x -> l x, t -> l^{-1/4} t, so for the outward motion
+// (w = -x' > 0) y = x^{5/4} / w obeys, in s = ln x,
+//   dy/ds = y (5/4 - c y + y^2),   d(ln w)/ds = y (c - y),
+// so d(ln w)/dy = (c - y) / D(y), D = y^2 - c y + 5/4, integrated in closed
+// form from the first step with x' < 0 (y_0) to x = 0 (y = 0):
+//   e = sqrt(w_0^2 D(y_0) / (5/4)) exp(-(c/r) [atan((2 y_0 - c)/r) + atan(c/r)]),
+//   r = sqrt(5 - c^2),
+// (c = 0: energy conservation). For c^2 >= 5 (beta >= sqrt(5/6)) D has roots
+// and y, decreasing from +infinity at the turn, stops at the larger one: the
+// pair creeps towards x = 0 for ever (x ~ t^{-4}) and e = 0 exactly. So a
+// call integrates at most the way in (~3500 steps, ~0.1 ms) unclamped;
+// clamped, ~0.3 ms at beta < 1 and up to ~10 ms at beta ~ 4 (e = 0.01),
+// where the slow release takes longer.
 inline double hertz_restitution(double beta, bool clamped) {
   if (beta <= 0.0) return 1.0;
   const double c = beta * std::sqrt(6.0);
+  if (!clamped && c * c >= 5.0) return 0.0;
   auto acc = [&](double x, double v) {
     if (x <= 0.0) return 0.0;
     const double r = std::sqrt(x);
@@ -95,8 +111,13 @@ inline double hertz_restitution(double beta, bool clamped) {
     x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
     v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
     if (x < 0.0) return std::max(0.0, -v);
+    if (!clamped && v < 0.0) {
+      const double w = -v, x54 = x * std::sqrt(std::sqrt(x)), y0 = x54 / w, r = std::sqrt(5.0 - c * c);
+      const double w2d = x54 * x54 - c * w * x54 + 1.25 * w * w;  // w^2 D(y_0) > 0
+      return std::sqrt(w2d / 1.25) * std::exp(-(c / r) * (std::atan((2.0 * y0 - c) / r) + std::atan(c / r)));
+    }
   }
-  return 0.0;
+  return 0.0;  // not reached: a clamped pair is released within ~1e5 steps
 }
 
 // The damping ratio that makes the Hertzian law restitute exactly e.

@@ -1,6 +1,7 @@
 // The table of contact laws (contact_law.hpp) and the Hertzian normal law
 // (hertz_spring_dashpot.hpp): selection, force against overlap, restitution
 // at several impact speeds, a frictional oblique collision, the time step.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -97,6 +98,41 @@ TEST(HertzNormalLaw, StaticForceIsKhDeltaToTheThreeHalves) {
       EXPECT_NEAR(-s.p.fx[0], kn * delta_star, 1e-9 * kn * delta_star);
     }
   }
+}
+
+// Unclamped, the restitution of the way out is in closed form and a
+// collision with beta >= sqrt(5/6) never ends (stability.hpp): the inverse
+// gives e back for every e, including the strongly damped ones, and
+// hertz_restitution agrees with a plain integration of the collision in time
+// written here (RK4 to x < 0, which ends for beta well below sqrt(5/6), the
+// step graded down near x = 0 where x^{1/4} is not smooth: h = 1e-3 min(1,
+// max(1e-3, x/0.05)); a uniform step errs by ~1e-6 there) to 1e-8 relative
+// (measured <= 3e-9).
+TEST(HertzNormalLaw, UnclampedRestitutionInvertsAndMatchesTheCollision) {
+  for (double e : {0.01, 0.05, 0.1, 0.3, 0.5, 0.9, 0.99}) {
+    SCOPED_TRACE(::testing::Message() << "e = " << e);
+    const double beta = hertz_damping_ratio(e, false);
+    EXPECT_LT(beta, std::sqrt(5.0 / 6.0));
+    EXPECT_NEAR(hertz_restitution(beta, false), e, 1e-12);
+  }
+  for (double beta : {0.05, 0.2, 0.5, 0.7}) {
+    SCOPED_TRACE(::testing::Message() << "beta = " << beta);
+    const double c = beta * std::sqrt(6.0);
+    auto acc = [c](double x, double v) { return x <= 0.0 ? 0.0 : -(std::pow(x, 1.5) + c * std::pow(x, 0.25) * v); };
+    double x = 0, v = 1;
+    while (!(x < 0.0)) {
+      const double h = 1e-3 * std::clamp(x / 0.05, 1e-3, 1.0);
+      const double k1x = v, k1v = acc(x, v);
+      const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+      const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+      const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+      x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+      v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    }
+    EXPECT_NEAR(hertz_restitution(beta, false) / -v, 1.0, 1e-8);
+  }
+  EXPECT_EQ(hertz_restitution(std::sqrt(5.0 / 6.0) * (1.0 + 1e-12), false), 0.0);
+  EXPECT_GT(hertz_restitution(0.9, false), 0.0) << "below sqrt(5/6) the pair leaves, however slowly";
 }
 
 // ---------------------------------------------------------------------------
