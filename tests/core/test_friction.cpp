@@ -31,7 +31,8 @@ TYPED_TEST(CoulombCap, TangentialForceNeverExceedsMuTimesNormalForce) {
   spec.kn_over_P = 1e4;
   spec.restitution = 0.5;
   spec.friction = is_frictional<Law> ? 0.4 : 0.0;
-  const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
+  spec = at_stress_scale<Law>(spec, s);
+  const double dt = law_collision_time(spec, 0.5 * lightest_mass(s.p)) / 50.0;
   const Law law = make_law<Law>(spec);
   const StepContext at_dt{dt};
   const double mu = spec.friction;

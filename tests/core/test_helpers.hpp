@@ -31,11 +31,35 @@ namespace rheo2d::test {
 inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-// The two compiled disc laws; typed tests run over both.
-using DiscLaws = ::testing::Types<FrictionlessDiscs, FrictionalDiscs>;
+namespace detail {
+template <class Variant>
+struct TypesOf;
+template <class... Laws>
+struct TypesOf<std::variant<Laws...>> {
+  using type = ::testing::Types<Laws...>;
+};
+}  // namespace detail
+
+// Every compiled disc law, i.e. every alternative of AnyContactLaw (the
+// product of NormalLaws and TangentialLaws, contact_law.hpp): a law added to
+// those tables is covered by every typed test over this list.
+using DiscLaws = detail::TypesOf<AnyContactLaw>::type;
+// The linear normal law's laws only: for typed tests whose reference is a
+// closed form of the linear spring-dashpot (each says why where it uses it).
+using LinearDiscLaws = ::testing::Types<FrictionlessDiscs, FrictionalDiscs>;
 
 template <class Law>
 inline constexpr bool is_frictional = Law::needs_history;
+template <class Law>
+inline constexpr bool is_hertz = std::is_same_v<typename Law::NormalLawType, HertzSpringDashpot>;
+
+// The normal law's elastic energy at overlap delta > 0, written from the
+// force laws' definitions: k_n delta^2 / 2 (linear), (2/5) k_h delta^{5/2}
+// (Hertz, f = k_h delta^{3/2}).
+inline double normal_potential(const NormalSpringDashpot& n, double delta) { return 0.5 * n.kn * delta * delta; }
+inline double normal_potential(const HertzSpringDashpot& n, double delta) {
+  return 0.4 * n.kh * delta * delta * std::sqrt(delta);
+}
 
 // A law of the requested type from a contact spec (P = 1, so k_n = kn_over_P),
 // through the same selector the replica uses. The normal law is the type's; a
@@ -220,6 +244,44 @@ inline PairSystem make_packing(const PackingSpec& c) {
   return s;
 }
 
+// Mean overlap of the touching pairs (flowing-flowing and flowing-wall),
+// from the positions (all pairs).
+inline double mean_overlap(const PairSystem& s) {
+  const auto& p = s.p;
+  double sum = 0;
+  long n = 0;
+  for (std::size_t i = 0; i < p.n_flowing; ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double dx = s.box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
+      const double overlap = p.radius[i] + p.radius[j] - std::hypot(dx, dy);
+      if (overlap > 0) {
+        sum += overlap;
+        ++n;
+      }
+    }
+  return sum / static_cast<double>(n);
+}
+
+// A pre-compressed system's contacts at the law's stress scale. The linear
+// law has no scale (the spec is returned as it is); the Hertz law stiffens as
+// delta^{1/2} and its time step is made at delta_* = P <d> / k_n (P = 1), so
+// k_n/P is set to make delta_* the system's mean overlap, where a mean
+// contact carries P <d> as in a packing at pressure P. (The packing's 4 %
+// overlaps at the linear tests' k_n/P = 1e4 are ~130 delta_* on average: a
+// contact carrying ~1500 P <d>, ~11 times stiffer than the step assumes.)
+template <class Law>
+ContactSpec at_stress_scale(ContactSpec spec, const PairSystem& s) {
+  if constexpr (is_hertz<Law>) spec.kn_over_P = 1.0 / mean_overlap(s);
+  return spec;
+}
+
+// The undamped collision time of the law linearised at its stress scale, for
+// a pair of reduced mass m_ij (as choose_time_step: k_n itself for the linear
+// law, (3/2) k_n for Hertz).
+inline double law_collision_time(const ContactSpec& spec, double reduced_mass) {
+  return collision_time(reduced_mass, normal_law_scale(spec, 1.0).stiffness);
+}
+
 // ---------------------------------------------------------------------------
 // Independent measurements
 
@@ -244,6 +306,27 @@ inline double elastic_energy(const PairSystem& s, double kn, double kt = 0.0) {
       const double dx = s.box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
       const double overlap = p.radius[i] + p.radius[j] - std::hypot(dx, dy);
       if (overlap > 0) e += 0.5 * kn * overlap * overlap;
+      if (kt > 0 && k < s.history.spring.size()) e += 0.5 * kt * s.history.spring[k] * s.history.spring[k];
+    }
+  }
+  return e;
+}
+
+// The same for any compiled law: its normal law's potential, and k_t |s|^2 / 2
+// with the tangential law's k_t when it has one.
+template <class Law>
+double elastic_energy(const PairSystem& s, const Law& law) {
+  const auto& p = s.p;
+  const auto& l = s.list.pairs();
+  double kt = 0;
+  if constexpr (Law::needs_history) kt = law.tangential.kt;
+  double e = 0;
+  for (std::size_t i = 0; i + 1 < l.offset.size(); ++i) {
+    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+      const std::uint32_t j = l.neighbor[k];
+      const double dx = s.box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
+      const double overlap = p.radius[i] + p.radius[j] - std::hypot(dx, dy);
+      if (overlap > 0) e += normal_potential(law.normal, overlap);
       if (kt > 0 && k < s.history.spring.size()) e += 0.5 * kt * s.history.spring[k] * s.history.spring[k];
     }
   }

@@ -82,7 +82,7 @@ TYPED_TEST(Momentum, LinearMomentumConservedToRoundOff) {
   g.seed = 31;
   PairSystem s = make_gas(g);
   const ContactSpec spec = gas_contacts(is_frictional<Law>);
-  const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
+  const double dt = law_collision_time(spec, 0.5 * lightest_mass(s.p)) / 50.0;
   const Law law = make_law<Law>(spec);
   const StepContext ctx{dt};
   start(s, law, ctx);
@@ -118,8 +118,18 @@ TYPED_TEST(Momentum, ContactForcesSumToZero) {
     s.p.inv_mass[i] = 1.0 / s.p.mass[i];
     s.p.inv_inertia[i] = 2.0 / (s.p.mass[i] * s.p.radius[i] * s.p.radius[i]);
   }
-  const ContactSpec spec = gas_contacts(is_frictional<Law>);
-  const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
+  const ContactSpec spec = at_stress_scale<Law>(gas_contacts(is_frictional<Law>), s);
+  // The same agitation against the contacts for every law: velocities scale
+  // with sqrt(k_n/P) (kinetic over elastic energy as in the linear run at
+  // 1e4), else the Hertz packing at its stress scale (k_n/P ~ 78) flies
+  // apart within the run and keeps too few contacts.
+  const double agitation = std::sqrt(spec.kn_over_P / gas_contacts(false).kn_over_P);
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.vx[i] *= agitation;
+    s.p.vy[i] *= agitation;
+    s.p.omega[i] *= agitation;
+  }
+  const double dt = law_collision_time(spec, 0.5 * lightest_mass(s.p)) / 50.0;
   const Law law = make_law<Law>(spec);
   const StepContext ctx{dt};
   std::vector<ContactRecord> rec;
@@ -160,7 +170,7 @@ TYPED_TEST(Momentum, AngularMomentumConservedAwayFromPeriodicBoundary) {
   g.seed = 32;
   PairSystem s = make_gas(g);
   const ContactSpec spec = gas_contacts(is_frictional<Law>);
-  const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
+  const double dt = law_collision_time(spec, 0.5 * lightest_mass(s.p)) / 50.0;
   const Law law = make_law<Law>(spec);
   const StepContext ctx{dt};
   start(s, law, ctx);
@@ -201,7 +211,7 @@ TYPED_TEST(Momentum, PeriodicCrossingBreaksOrbitalAngularMomentum) {
   g.seed = 32;
   PairSystem s = make_gas(g);
   const ContactSpec spec = gas_contacts(is_frictional<Law>);
-  const double dt = collision_time(0.5 * lightest_mass(s.p), spec.kn_over_P) / 50.0;
+  const double dt = law_collision_time(spec, 0.5 * lightest_mass(s.p)) / 50.0;
   const Law law = make_law<Law>(spec);
   const StepContext ctx{dt};
   start(s, law, ctx);

@@ -109,7 +109,11 @@ const double kMassRatios[] = {1.0, 2.0, 8.0};
 
 template <class Law>
 class HeadOnCollision : public ::testing::Test {};
-TYPED_TEST_SUITE(HeadOnCollision, DiscLaws);
+// Linear laws only: every reference here (the damped oscillator's e and
+// duration, the delayed-recovery analytic, the modified equation) is a closed
+// form of the linear spring-dashpot. The Hertz law's collisions are checked
+// against its own restitution in test_contact_laws.cpp.
+TYPED_TEST_SUITE(HeadOnCollision, LinearDiscLaws);
 
 // Unclamped dashpot: the ratio of normal speeds is e and the contact lasts
 // pi/omega_d, up to the time discretisation, checked two ways (w = omega_0 dt,

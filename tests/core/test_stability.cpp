@@ -37,7 +37,11 @@ TEST(VerletStepLimit, EqualsExactTwoBodyLimitForOneContact) {
 
 template <class Law>
 class BilateralOscillator : public ::testing::Test {};
-TYPED_TEST_SUITE(BilateralOscillator, DiscLaws);
+// Linear laws only: the test compares with the exact limit of the linear
+// oscillator (omega^2 = 2 k / m at any displacement, the undamped amplitude
+// exactly u0); a Hertzian pair is that oscillator only to first order in
+// u / delta0. The Hertz law's step limit is checked on the packing below.
+TYPED_TEST_SUITE(BilateralOscillator, LinearDiscLaws);
 
 // A realisation of the linear oscillator with the engine's own contacts: a
 // free disc (radius 0.5 + delta0) between two fixed wall discs (radius 0.5,
@@ -106,13 +110,22 @@ TYPED_TEST(BilateralOscillator, StableBelowAndUnstableAboveTheExactLimit) {
 
 // A dense pre-compressed packing (triangular, so at most 6 contacts per
 // particle: the limit's max_contacts) with random velocities and spins, at
-// 0.9x verlet_step_limit of its lightest particle (k_t/k_n = 0.5 frictional,
-// 0 frictionless), 20k steps. Bounded means: the total energy (kinetic +
-// k_n delta^2/2 + k_t |s|^2/2) never exceeds E0 by more than Verlet's
-// measured-vs-shadow energy offset, at most (omega dt)^2/4 <= 0.81 of the
-// stored energy for omega dt <= 1.8 (so E <= 1.81 E0); with e < 1 it must
-// also have decreased by the end. An instability grows exponentially and
-// exceeds this within a few hundred steps (seen at 1.5x-3x the limit).
+// 0.9x the step limit choose_time_step makes for the law (its normal law
+// linearised at the stress scale, NormalLawScale: k_n and beta(e) for the
+// linear law, (3/2) k_n and the Hertz beta for Hertz) for its lightest
+// particle (k_t/k_n = 0.5 frictional, 0 frictionless), 20k steps. Bounded
+// means: the total energy (kinetic + the normal law's potential + k_t |s|^2/2)
+// never exceeds E0 by more than Verlet's measured-vs-shadow energy offset, at
+// most (omega dt)^2/4 <= 0.81 of the stored energy for omega dt <= 1.8 (so
+// E <= 1.81 E0); with e < 1 it must also have decreased by the end. An
+// instability grows exponentially and exceeds this within a few hundred steps
+// (seen at 1.5x-3x the limit).
+// The linear law's limit does not depend on the overlaps; the Hertz law's
+// stiffness grows as delta^{1/2}, so its packing sits at its stress scale
+// (at_stress_scale: delta_* = P <d> / k_n is the packing's mean overlap; its
+// largest overlaps are ~3 delta_*, stiffer by ~sqrt(3), as a sheared
+// packing's strongest contacts are, and the random velocities' impacts reach
+// a few delta_* too). Far beyond it the limit does not hold (next test).
 struct PackingRun {
   double max_ratio = 0, final_ratio = 0;
   int z_max = 0;
@@ -120,26 +133,30 @@ struct PackingRun {
 };
 
 template <class Law>
-PackingRun run_packing_at(double factor, double e, int steps) {
+PackingRun run_packing_at(double factor, double e, int steps, double kn_over_P = 0) {
   PairSystem s = make_packing(PackingSpec{});
   ContactSpec spec;
   spec.kn_over_P = 1e4;
+  if (kn_over_P > 0) spec.kn_over_P = kn_over_P;
+  else spec = at_stress_scale<Law>(spec, s);
   spec.restitution = e;
   spec.friction = is_frictional<Law> ? 0.4 : 0.0;
   const double kt_over_kn = is_frictional<Law> ? spec.kt_over_kn : 0.0;
-  const double dt = factor * verlet_step_limit(lightest_mass(s.p), spec.kn_over_P, kt_over_kn, e, 6);
+  const NormalLawScale scale = normal_law_scale(spec, 1.0);  // as choose_time_step, P = 1
+  const double dt = factor * verlet_step_limit_for_damping(lightest_mass(s.p), scale.stiffness,
+                                                           kt_over_kn * spec.kn_over_P / scale.stiffness,
+                                                           scale.damping_ratio, 6, {});
   const Law law = make_law<Law>(spec);
   const StepContext ctx{dt};
-  const double kt = kt_over_kn * spec.kn_over_P;
   std::vector<ContactRecord> rec;
   start(s, law, ctx);
-  const double e0 = kinetic_energy(s.p) + elastic_energy(s, spec.kn_over_P, kt);
+  const double e0 = kinetic_energy(s.p) + elastic_energy(s, law);
   PackingRun out;
   std::vector<int> z(s.p.size());
   for (int n = 0; n < steps; ++n) {
     rec.clear();
     verlet_step(s, law, dt, ContactRecorder{&rec});
-    const double en = kinetic_energy(s.p) + elastic_energy(s, spec.kn_over_P, kt);
+    const double en = kinetic_energy(s.p) + elastic_energy(s, law);
     if (!std::isfinite(en)) {
       out.finite = false;
       break;
@@ -170,6 +187,17 @@ TYPED_TEST(PackingStability, DissipativePackingBoundedAtNinetyPercentOfLimit) {
     EXPECT_LE(r.max_ratio, 1.81);
     EXPECT_LT(r.final_ratio, 1.0) << "dissipative contacts must have removed energy";
   }
+}
+
+// The Hertz limit is a limit at the stress scale: the same packing at the
+// linear tests' k_n/P = 1e4 has mean overlaps ~130 delta_* (contacts ~11
+// times stiffer than the linearised law), and at 0.9x the limit it blows up
+// (energy > 1e3 E0 within 20k steps; stable at 0.3x, frictionless unstable
+// still at 0.5x). So the step is safe for contacts near P <d>, not for a
+// packing compressed far beyond its scene's pressure.
+TEST(HertzPackingStability, FarAboveTheStressScaleTheLimitDoesNotHold) {
+  EXPECT_GT(run_packing_at<HertzFrictionless>(0.9, 0.1, 20000, 1e4).max_ratio, 1e3);
+  EXPECT_GT(run_packing_at<HertzFrictional>(0.9, 0.1, 20000, 1e4).max_ratio, 1e3);
 }
 
 }  // namespace
