@@ -100,6 +100,49 @@ TEST(HertzNormalLaw, StaticForceIsKhDeltaToTheThreeHalves) {
   }
 }
 
+// The dashpot itself: a pair at overlap delta approaching or receding at
+// u_n (< 0 approaching; disc 0 on the left, n from 1 to 0 along -x, so
+// u_n = vb - va) feels, on disc 0 along n,
+//   f = k_h delta^{3/2} - 2 beta sqrt(m_ij (3/2) k_h delta^{1/2}) u_n,
+// written here from the definition (Tsuji's zeta_n = 2 beta sqrt(m dF/d(delta)),
+// hertz_spring_dashpot.hpp), with k_h = k_n / sqrt(delta_*) = k_n sqrt(k_n/P)
+// and m_ij from the masses, beta from hertz_damping_ratio: a prefactor
+// changed consistently in the law and in hertz_restitution's collision
+// (which the restitution tests cannot see) fails here. Unclamped, so the
+// attractive side is checked as well; clamped, f < 0 reads 0. To round-off:
+// the overlap and u_n are a few roundings of the positions and velocities.
+TEST(HertzNormalLaw, DampingForceIsTsujisAtKnownOverlapAndSpeed) {
+  for (const bool clamp : {false, true}) {
+    ContactSpec spec;
+    spec.kn_over_P = 1e4;
+    spec.restitution = 0.3;
+    spec.clamp_normal = clamp;
+    const auto law = make_law<HertzFrictionless>(spec);
+    const double beta = hertz_damping_ratio(0.3, clamp);
+    const double kh = spec.kn_over_P * std::sqrt(spec.kn_over_P);  // P = 1
+    const double ra = 0.5, rb = 0.6;
+    for (double x : {0.1, 1.0, 5.0}) {
+      for (double un : {-0.3, -0.01, 0.01, 0.3}) {
+        SCOPED_TRACE(::testing::Message() << (clamp ? "clamped" : "unclamped") << ", delta/delta_* = " << x
+                                          << ", u_n = " << un);
+        PairSystem s = two_discs(ra, rb, ra + rb - x / spec.kn_over_P, -0.5 * un, 0.5 * un);
+        start(s, law, StepContext{1e-5});
+        const double delta = (ra + rb) - (s.p.x[1] - s.p.x[0]);
+        const double u = s.p.vx[1] - s.p.vx[0];
+        const double mij = s.p.mass[0] * s.p.mass[1] / (s.p.mass[0] + s.p.mass[1]);
+        const double spring = kh * std::pow(delta, 1.5);
+        const double dashpot = 2.0 * beta * std::sqrt(mij * 1.5 * kh * std::sqrt(delta)) * u;
+        const double expect = clamp ? std::max(0.0, spring - dashpot) : spring - dashpot;
+        EXPECT_NEAR(-s.p.fx[0], expect, 1e-12 * (spring + std::abs(dashpot)));
+        EXPECT_EQ(s.p.fx[1], -s.p.fx[0]);
+        if (clamp && spring - dashpot < 0.0) {
+          EXPECT_EQ(s.p.fx[0], 0.0);
+        }
+      }
+    }
+  }
+}
+
 // Unclamped, the restitution of the way out is in closed form and a
 // collision with beta >= sqrt(5/6) never ends (stability.hpp): the inverse
 // gives e back for every e, including the strongly damped ones, and
