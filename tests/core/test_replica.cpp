@@ -128,6 +128,59 @@ TEST(Replica, SteadyShearWallAndBulkStressesAgree) {
   EXPECT_LT(m.mean, 0.7);
 }
 
+// The Hertz law in a whole scene: the small cell with contact.normal =
+// "hertz" prepares to the imposed pressure and shears at I = 0.1 to strain 3
+// with every sample finite and sane, each with its own time step (the law
+// linearised at delta_*). Both laws carry P at overlaps ~ <d> / (k_n/P) =
+// 1e-4, so the packings are near-rigid alike and mu(I) (a property of rigid
+// grains) must agree: the time-averaged wall friction of the two runs within
+// 0.1 (strain 1 to 3; each mean has a standard error ~0.02-0.03 over ~10
+// correlation strains), phi within 0.02, and each mu in the linear test's
+// band 0.2-0.7.
+struct ShearSummary {
+  double mu = 0, phi = 0, wall_pressure = 0;
+  long samples = 0, unhealthy = 0;
+};
+ShearSummary shear_small(NormalLaw normal) {
+  Scene scene = small_scene(0.1);
+  scene.contact.normal = normal;
+  scene.sampling.total_strain = 3.0;
+  scene.sampling.every_strain = 0.01;
+  Replica r(scene, 13);
+  ShearSummary out;
+  r.shear_to(scene.sampling.total_strain, [&](const Sample& s) {
+    if (!(std::isfinite(s.wall_shear) && std::isfinite(s.shear) && std::isfinite(s.phi) &&
+          std::isfinite(s.wall_pressure) && s.phi > 0.6 && s.phi < 0.95)) {
+      ++out.unhealthy;
+    }
+    if (s.strain < 1.0) return;
+    out.mu += s.wall_shear;
+    out.phi += s.phi;
+    out.wall_pressure += s.wall_pressure;
+    ++out.samples;
+  });
+  out.mu /= static_cast<double>(out.samples);
+  out.phi /= static_cast<double>(out.samples);
+  out.wall_pressure /= static_cast<double>(out.samples);
+  return out;
+}
+
+TEST(Replica, HertzSceneShearsLikeTheLinearOne) {
+  const ShearSummary hertz = shear_small(NormalLaw::hertz), linear = shear_small(NormalLaw::linear);
+  RecordProperty("mu_hertz", std::to_string(hertz.mu));
+  RecordProperty("mu_linear", std::to_string(linear.mu));
+  RecordProperty("phi_hertz", std::to_string(hertz.phi));
+  RecordProperty("phi_linear", std::to_string(linear.phi));
+  ASSERT_GT(hertz.samples, 150);
+  EXPECT_EQ(hertz.unhealthy, 0);
+  EXPECT_EQ(linear.unhealthy, 0);
+  EXPECT_NEAR(hertz.wall_pressure, 1.0, 0.1);
+  EXPECT_GT(hertz.mu, 0.2);
+  EXPECT_LT(hertz.mu, 0.7);
+  EXPECT_NEAR(hertz.mu, linear.mu, 0.1);
+  EXPECT_NEAR(hertz.phi, linear.phi, 0.02);
+}
+
 std::vector<Sample> run_samples(std::uint64_t seed, double strain) {
   Replica r(small_scene(0.1), seed);
   std::vector<Sample> out;
