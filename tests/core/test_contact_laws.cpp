@@ -165,12 +165,7 @@ TEST(HertzNormalLaw, UnclampedRestitutionInvertsAndMatchesTheCollision) {
     double x = 0, v = 1;
     while (!(x < 0.0)) {
       const double h = 1e-3 * std::clamp(x / 0.05, 1e-3, 1.0);
-      const double k1x = v, k1v = acc(x, v);
-      const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-      const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
-      const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
-      x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-      v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+      rk4_step(acc, x, v, h);
     }
     EXPECT_NEAR(hertz_restitution(beta, false) / -v, 1.0, 1e-8);
   }

@@ -294,9 +294,23 @@ inline double kinetic_energy(const ParticleStore& p) {
   return e;
 }
 
-// Elastic energy stored in the contacts: k_n delta^2 / 2 over every touching
-// listed pair, plus k_t |s|^2 / 2 for the tangential springs in the history.
-inline double elastic_energy(const PairSystem& s, double kn, double kt = 0.0) {
+// One classical Runge-Kutta step of x'' = acc(x, x'): the tests' reference
+// integrator for continuous collisions (independent of the kernel's own).
+template <class Acc>
+void rk4_step(const Acc& acc, double& x, double& v, double h) {
+  const double k1x = v, k1v = acc(x, v);
+  const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+  const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+  const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+  x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+  v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+}
+
+// Elastic energy stored in the contacts: `potential(overlap)` over every
+// touching listed pair, plus k_t |s|^2 / 2 for the tangential springs in the
+// history.
+template <class Potential>
+double contact_energy(const PairSystem& s, const Potential& potential, double kt) {
   const auto& p = s.p;
   const auto& l = s.list.pairs();
   double e = 0;
@@ -305,32 +319,25 @@ inline double elastic_energy(const PairSystem& s, double kn, double kt = 0.0) {
       const std::uint32_t j = l.neighbor[k];
       const double dx = s.box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
       const double overlap = p.radius[i] + p.radius[j] - std::hypot(dx, dy);
-      if (overlap > 0) e += 0.5 * kn * overlap * overlap;
+      if (overlap > 0) e += potential(overlap);
       if (kt > 0 && k < s.history.spring.size()) e += 0.5 * kt * s.history.spring[k] * s.history.spring[k];
     }
   }
   return e;
 }
 
-// The same for any compiled law: its normal law's potential, and k_t |s|^2 / 2
-// with the tangential law's k_t when it has one.
+// The linear law's: k_n delta^2 / 2.
+inline double elastic_energy(const PairSystem& s, double kn, double kt = 0.0) {
+  return contact_energy(s, [kn](double overlap) { return 0.5 * kn * overlap * overlap; }, kt);
+}
+
+// Any compiled law's: its normal law's potential, and k_t |s|^2 / 2 with the
+// tangential law's k_t when it has one.
 template <class Law>
 double elastic_energy(const PairSystem& s, const Law& law) {
-  const auto& p = s.p;
-  const auto& l = s.list.pairs();
   double kt = 0;
   if constexpr (Law::needs_history) kt = law.tangential.kt;
-  double e = 0;
-  for (std::size_t i = 0; i + 1 < l.offset.size(); ++i) {
-    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
-      const std::uint32_t j = l.neighbor[k];
-      const double dx = s.box.nearest(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j];
-      const double overlap = p.radius[i] + p.radius[j] - std::hypot(dx, dy);
-      if (overlap > 0) e += normal_potential(law.normal, overlap);
-      if (kt > 0 && k < s.history.spring.size()) e += 0.5 * kt * s.history.spring[k] * s.history.spring[k];
-    }
-  }
-  return e;
+  return contact_energy(s, [&law](double overlap) { return normal_potential(law.normal, overlap); }, kt);
 }
 
 // Unordered pair of stable ids, low first.

@@ -33,12 +33,7 @@ Analytic clamped_reference(double beta, double omega0) {
   auto acc = [&](double x, double v) { return -std::max(0.0, omega0 * omega0 * x + 2.0 * beta * omega0 * v); };
   double x = 0, v = 1, t = 0, t_force = -1;
   while (x >= 0.0 && t < 1e3 / omega0) {
-    const double k1x = v, k1v = acc(x, v);
-    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
-    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
-    x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    rk4_step(acc, x, v, h);
     t += h;
     if (t_force < 0 && t > h && omega0 * omega0 * x + 2.0 * beta * omega0 * v <= 0.0) t_force = t;
   }
