@@ -12,6 +12,10 @@ namespace rheo2d {
 enum class SizeKind { mono, bidisperse, flat };
 enum class ParticleShape { disc, ellipse };
 enum class GravityKind { none, constant, linear };
+// A restoring force per species that keeps a bidisperse mixture mixed
+// (PHYSICS.md, Paper II; core/forces/restoring.hpp). harmonic: the Harmonic
+// method, F_b proportional to the bulk segregation y_b - y_s.
+enum class RestoringKind { none, harmonic };
 enum class DynamicsKind { inertial, overdamped };
 enum class FluidKind { none, stokes };
 // Stokes force prefactor K_F: 3 pi eta_f (source: lengths in <d>, no size
@@ -142,6 +146,13 @@ struct GravitySpec {
   bool operator==(const GravitySpec&) const = default;
 };
 
+// Paper II's restoring force, applied in the sheared run only.
+struct RestoringSpec {
+  RestoringKind kind = RestoringKind::none;
+  double stiffness = 0.6;  // K_r in F_b = -K_r P (y_b - y_s) N / N_b (harmonic)
+  bool operator==(const RestoringSpec&) const = default;
+};
+
 struct IntegrationSpec {
   double dt_over_tc = 0.02;    // inertial: dt / t_c of the lightest (small-small) pair
   double dt_over_tv = 0.05;    // overdamped: dt / t_v, t_v = K_F / k_n the spring-drag relaxation time
@@ -189,6 +200,7 @@ struct Scene {
   FluidSpec fluid;
   DriveSpec drive;
   GravitySpec gravity;
+  RestoringSpec restoring;
   IntegrationSpec integration;
   PreparationSpec preparation;
   SamplingSpec sampling;

@@ -202,7 +202,8 @@ Sample measure_sample(const Snapshot& s, double wall_margin, double bin_width) {
   if (s.box.periodic_y())  // Lees–Edwards: no walls
     out.wall_pressure = out.wall_shear = out.wall_mu = std::numeric_limits<double>::quiet_NaN();
 
-  const std::vector<double> edges = {w.y_bottom + wall_margin, w.y_top - wall_margin};
+  const BulkRegion bulk = w.bulk(wall_margin);
+  const std::vector<double> edges = {bulk.lo, bulk.hi};
   const StripSums b = strip_sums(s, edges, mean_flow(s, bin_width));
   const double area = b.strip_area[0], P = w.pressure;
   out.sxx = (b.vir_xx[0] + b.kin_xx[0]) / (area * P);

@@ -13,6 +13,7 @@
 #include "fluid/lubrication.hpp"
 #include "fluid/resistance_solver.hpp"
 #include "fluid/stokes_drag.hpp"
+#include "forces/restoring.hpp"
 #include "health.hpp"
 #include "observables/measure.hpp"
 #include "pair_system.hpp"
@@ -89,6 +90,7 @@ struct Replica::Impl {
   std::vector<ContactRecord> contacts;      // contact forces of the recorded step
   std::vector<ContactRecord> hydrodynamic;  // lubrication pair forces of the recorded step
   std::int64_t contacts_step = -1;
+  RestoringForce restoring_now;             // the restoring force of the last evaluation (zero unless shearing)
 
   // --- sampling -----------------------------------------------------------------
   RunCounters counters;

@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "forces/gravity.hpp"
+#include "forces/restoring.hpp"
 #include "integrators/overdamped.hpp"
 #include "integrators/velocity_verlet.hpp"
 #include "replica/impl.hpp"
@@ -49,15 +50,24 @@ void Replica::Impl::add_lubrication(ParticleStore& p, const Box& box, const Pair
     add_lubrication_forces(p, box, pairs, lubrication);
 }
 
-// Every force on the current configuration: contacts, gravity, the fluid's
-// drag when it is an explicit force (inertial dynamics), the preparation's
-// background damping; then the particles' total force on the top wall.
+// Every force on the current configuration: contacts, gravity, the restoring
+// force, the fluid's drag when it is an explicit force (inertial dynamics),
+// the preparation's background damping; then the particles' total force on
+// the top wall.
 template <class Law, class Observer>
 void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   auto& p = sys.p;
   sys.zero_forces(rotating);
   sys.add_contact_forces(law_now, StepContext{dt}, std::forward<Observer>(observe));
   add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
+  // The restoring force acts in the measured run only. The preparation
+  // (swelling, settling, preshear) builds the same packing with and without
+  // it, so runs that differ only in the restoring force start from one state
+  // and its effect is measured from there; settling at rest has no
+  // segregation to counter.
+  restoring_now = phase == Phase::shearing
+                      ? add_restoring_force(p, scene.restoring, walls.bulk(scene.sampling.wall_margin), walls.pressure)
+                      : RestoringForce{};
   if (with_fluid && !overdamped && !preparing()) {
     add_stokes_drag(p, flow(), fluid, ellipse_drag ? &*ellipse_drag : nullptr);
     if (lubricated) add_lubrication(p, sys.box, sys.list.pairs(), recording ? &hydrodynamic : nullptr);

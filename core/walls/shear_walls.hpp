@@ -12,6 +12,14 @@
 
 namespace rheo2d {
 
+// The bulk: the gap minus a margin from each wall line, [lo, hi) in y. One
+// definition for every bulk average (observables/measure.cpp) and the
+// restoring force (forces/restoring.hpp), so both see the same particles.
+struct BulkRegion {
+  double lo = 0, hi = 0;
+  bool contains(double y) const { return y >= lo && y < hi; }
+};
+
 struct ShearWalls {
   double y_bottom = 0.0;
   double y_top = 0.0, vy_top = 0.0;
@@ -23,6 +31,7 @@ struct ShearWalls {
 
   double gap() const { return y_top - y_bottom; }
   double net_force_y(double lx) const { return fy_top - pressure * lx; }
+  BulkRegion bulk(double wall_margin) const { return {y_bottom + wall_margin, y_top - wall_margin}; }
 
   // Place wall particles p[bottom_begin ..) and p[top_begin ..) from the row
   // state, with velocities (0,0) and (U, vy_top).
