@@ -144,6 +144,8 @@ constexpr EnumName<SizeKind> size_kinds[] = {
 constexpr EnumName<GravityKind> gravity_kinds[] = {
     {"none", GravityKind::none}, {"constant", GravityKind::constant}, {"linear", GravityKind::linear}};
 
+constexpr EnumName<RestoringKind> restoring_kinds[] = {{"none", RestoringKind::none}, {"harmonic", RestoringKind::harmonic}};
+
 constexpr EnumName<ParticleShape> particle_shapes[] = {
     {"disc", ParticleShape::disc}, {"ellipse", ParticleShape::ellipse}};
 constexpr EnumName<WallShape> wall_shapes[] = {{"flowing", WallShape::flowing}, {"disc", WallShape::disc}};
@@ -261,6 +263,12 @@ void visit_scene(S& s, V& v) {
   v.choice("kind", s.gravity.kind, gravity_kinds, "none, constant, or linear (zero at the top wall)");
   v.field("g_star", s.gravity.g_star, at_least(0),
           "g* = pi rho <d> |g| / (4 P); linear: at the bottom wall; > 0 unless kind = \"none\"");
+  v.end_table();
+
+  v.table("restoring", "A restoring force per species against segregation (Paper II), in the sheared run only");
+  v.choice("kind", s.restoring.kind, restoring_kinds,
+           "none, or harmonic (F_b = -K_r P (y_b - y_s) N / N_b over the bulk; bidisperse, walls)");
+  v.field("stiffness", s.restoring.stiffness, above(0), "harmonic: K_r");
   v.end_table();
 
   v.table("integration", "Velocity-Verlet time stepping and neighbour lists");
@@ -549,6 +557,26 @@ class SceneReader {
     if (lees_edwards && ok({"cell.boundary", "drive.kind"}) && s.drive.kind == DriveKind::oscillatory)
       error_on("drive.kind", "an oscillatory drive is not implemented across Lees-Edwards boundaries (contacts "
                              "across the seam would slip): use drive.kind = \"steady\", or cell.boundary = \"walls\"");
+
+    // The harmonic restoring force moves two species against each other over
+    // the bulk between walls: it needs both species, and walls (a
+    // Lees–Edwards box has no bulk bounded by walls and no gravity to
+    // segregate the species).
+    if (s.restoring.kind == RestoringKind::harmonic) {
+      if (ok({"restoring.kind", "sizes.kind"}) && sz.kind != SizeKind::bidisperse)
+        error_on("restoring.kind", std::string("kind = \"harmonic\" needs two species, but sizes.kind = \"") +
+                                       std::string(enum_name(sz.kind, size_kinds)) +
+                                       "\" has one: set sizes.kind = \"bidisperse\", or restoring.kind = \"none\"");
+      else if (ok({"restoring.kind", "sizes.kind", "sizes.big_area_fraction"}) &&
+               (sz.big_area_fraction <= 0 || sz.big_area_fraction >= 1))
+        error_on("restoring.kind", "kind = \"harmonic\" needs two species, but sizes.big_area_fraction = " +
+                                       pretty(sz.big_area_fraction) +
+                                       " leaves one: set it strictly between 0 and 1, or restoring.kind = \"none\"");
+      if (lees_edwards && ok({"restoring.kind", "cell.boundary"}))
+        error_on("restoring.kind", "kind = \"harmonic\" acts over the bulk between the walls (Paper II's walled "
+                                   "gravity flow), and cell.boundary = \"lees_edwards\" has none: use "
+                                   "boundary = \"walls\", or restoring.kind = \"none\"");
+    }
 
     // Oscillatory sampling: PHYSICS.md section 5 measures only after >= 10
     // periods or a strain of >= 10, whichever comes first, and the analysis

@@ -256,6 +256,41 @@ TEST(SceneReader, GravityNeedsAStrength) {
   EXPECT_EQ(read_scene_string("[gravity]\nkind = \"linear\"\ng_star = 0.2\n").gravity.kind, GravityKind::linear);
 }
 
+TEST(SceneReader, RestoringForceIsReadAndRefusedWithOneSpeciesOrWithoutWalls) {
+  EXPECT_EQ(read_scene_string("").restoring.kind, RestoringKind::none);
+  EXPECT_EQ(read_scene_string("").restoring.stiffness, 0.6);
+  const Scene s = read_scene_string("[restoring]\nkind = \"harmonic\"\nstiffness = 0.25\n");
+  EXPECT_EQ(s.restoring.kind, RestoringKind::harmonic);
+  EXPECT_EQ(s.restoring.stiffness, 0.25);
+  expect_same(read_scene_string(scene_to_toml(s)), s);
+  // Overdamped dynamics takes it like gravity, a body force.
+  EXPECT_NO_THROW(read_scene_string(
+      "[dynamics]\nkind = \"overdamped\"\n[fluid]\nkind = \"stokes\"\n[contact]\nrestitution = 1.0\n"
+      "[drive]\ncontrol = \"viscous_number\"\n[restoring]\nkind = \"harmonic\"\n"));
+
+  auto e = only_error("[restoring]\nkind = \"harmonic\"\nstiffness = 0.0\n");
+  EXPECT_EQ(e.key, "restoring.stiffness");
+  e = only_error("[restoring]\nkind = \"harmonc\"\n");
+  EXPECT_EQ(e.key, "restoring.kind");
+  EXPECT_TRUE(contains(e.message, "harmonic"));
+  for (const char* one : {"mono", "flat"}) {
+    e = only_error(std::string("[sizes]\nkind = \"") + one + "\"\n[restoring]\nkind = \"harmonic\"\n");
+    EXPECT_EQ(e.key, "restoring.kind");
+    EXPECT_EQ(e.line, 4);
+    EXPECT_TRUE(contains(e.message, "needs two species"));
+    EXPECT_TRUE(contains(e.message, "sizes.kind"));
+  }
+  e = only_error("[sizes]\nbig_area_fraction = 1.0\n[restoring]\nkind = \"harmonic\"\n");
+  EXPECT_EQ(e.key, "restoring.kind");
+  EXPECT_TRUE(contains(e.message, "big_area_fraction"));
+  e = only_error("[cell]\nboundary = \"lees_edwards\"\nn_particles = 400\nwidth = 18\npacking_fraction = 0.8\n"
+                 "[restoring]\nkind = \"harmonic\"\n");
+  EXPECT_EQ(e.key, "restoring.kind");
+  EXPECT_TRUE(contains(e.message, "cell.boundary = \"lees_edwards\""));
+  // Off, the same scenes read.
+  EXPECT_NO_THROW(read_scene_string("[sizes]\nkind = \"mono\"\n[restoring]\nkind = \"none\"\n"));
+}
+
 // A valid overdamped suspension scene: the lines each check below breaks.
 const std::string kSuspension =
     "[dynamics]\nkind = \"overdamped\"\n"
