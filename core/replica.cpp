@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <stdexcept>
 #include <variant>
 
+#include "forces/gravity.hpp"
 #include "replica/impl.hpp"
 
 namespace rheo2d {
@@ -21,6 +23,17 @@ Sample Replica::Impl::measure(const Snapshot& snap) const {
   s.shear_rate = clock.shear_rate;
   s.viscous_number = with_fluid && s.pressure > 0 ? fluid.eta_f * std::abs(clock.shear_rate) / s.pressure : 0.0;
   s.step = clock.step;
+  if (scene.restoring.kind != RestoringKind::none) {
+    s.restoring_force_big = restoring_now.big;
+    s.restoring_force_small = restoring_now.small;
+    // F*_b = F_b / (m_b |g|), m_b = pi d_b^2 / 4 (rho = 1; d_b the equal-area
+    // diameter); linear gravity: |g| at the bottom wall, F-dagger.
+    if (scene.gravity.kind != GravityKind::none) {
+      const double d_big = bidisperse_diameters(scene.sizes).big;
+      const double m_big = std::numbers::pi * d_big * d_big / 4.0;
+      s.restoring_force_big_reduced = restoring_now.big / (m_big * gravity_magnitude(scene.gravity, walls.pressure));
+    }
+  }
   return s;
 }
 

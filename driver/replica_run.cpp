@@ -88,6 +88,22 @@ std::map<std::string, std::pair<double, double>> summarise_samples(const std::ve
   };
   ratio_of_means("mu", &Sample::shear, &Sample::pressure);
   ratio_of_means("wall_mu", &Sample::wall_shear, &Sample::wall_pressure);
+  // PHYSICS.md reports the restoring force as a time mean +- standard
+  // deviation: its spread over the window (sample sd, n - 1), beside the
+  // mean's blocked error above. Absent when the force is off (NaN columns).
+  for (const auto& col : sample_columns()) {
+    const std::string name = col.name;
+    if (!name.starts_with("restoring_force")) continue;
+    std::vector<double> v;
+    for (const auto& s : samples)
+      if (s.strain >= start_strain - 1e-12 && std::isfinite(s.*col.field)) v.push_back(s.*col.field);
+    if (v.size() < 2) continue;
+    double mean = 0, ss = 0;
+    for (double x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    for (double x : v) ss += (x - mean) * (x - mean);
+    out[name + "_sd"] = {std::sqrt(ss / static_cast<double>(v.size() - 1)), 0.0};
+  }
   out["samples"] = {static_cast<double>(std::count_if(samples.begin(), samples.end(), [&](const Sample& s) {
                       return s.strain >= start_strain - 1e-12;
                     })), 0.0};

@@ -90,6 +90,13 @@ Provenance read_provenance(hid_t file) {
   return p;
 }
 
+// Time-series columns added within format version 2: a file written before
+// them lacks them and reads them as the Sample's default, NaN (no restoring
+// force), which is what such a run had.
+bool added_within_version(const std::string& name) {
+  return name == "restoring_force_big" || name == "restoring_force_small" || name == "restoring_force_big_reduced";
+}
+
 // A table of rows written column by column: the integer column `key` (one
 // entry per row) sets the row count, every other column must match it.
 template <class Row, class Columns>
@@ -100,6 +107,7 @@ std::vector<Row> read_rows(const h5::Group& g, const char* key, std::int64_t Row
   std::vector<Row> rows(keys.size());
   for (std::size_t i = 0; i < keys.size(); ++i) rows[i].*key_field = keys[i];
   for (const auto& c : columns) {
+    if (added_within_version(c.name) && !h5::exists(g, c.name)) continue;  // the row's default (NaN)
     std::vector<double> v = read_shaped<double>(g, c.name, {keys.size()});
     for (std::size_t i = 0; i < v.size(); ++i) rows[i].*c.field = v[i];
   }

@@ -29,6 +29,9 @@ const std::vector<Column>& sample_columns() {
       {"s2", "1", &Sample::s2},
       {"director_angle", "deg", &Sample::director_angle},
       {"mean_abs_angle", "deg", &Sample::mean_abs_angle},
+      {"restoring_force_big", "P d", &Sample::restoring_force_big},
+      {"restoring_force_small", "P d", &Sample::restoring_force_small},
+      {"restoring_force_big_reduced", "1", &Sample::restoring_force_big_reduced},
   };
   return columns;
 }

@@ -4,6 +4,7 @@
 // decides how to store them.
 #include <cstdint>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,13 @@ struct Sample {
   // [0, 90] degrees (not the mean of the folded angles, which cancels near
   // +-90).
   double s2 = 0, director_angle = 0, mean_abs_angle = 0;
+  // The restoring force acting at the sample (forces/restoring.hpp), in
+  // P <d> along +y on one bulk big / small disc, and the big one's over its
+  // weight, F_b / (m_b |g|) (linear gravity: |g| at the bottom wall). NaN
+  // without a restoring force (the reduced one also without gravity).
+  double restoring_force_big = std::numeric_limits<double>::quiet_NaN();
+  double restoring_force_small = std::numeric_limits<double>::quiet_NaN();
+  double restoring_force_big_reduced = std::numeric_limits<double>::quiet_NaN();
   // Ellipses: the probability density (1/degree) of the flowing particles'
   // folded major-axis angles to y-hat in kOrientationBins bins over (-90, 90]
   // (observables/orientation.hpp). All NaN for discs (and by default): no
