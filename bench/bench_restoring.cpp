@@ -8,6 +8,7 @@
 
 #include <memory>
 
+#include "forces/restoring.hpp"
 #include "shear_cell_fixture.hpp"
 
 namespace rheo2d::bench {
@@ -53,6 +54,22 @@ void BM_RestoringStepNone(benchmark::State& state) { restoring_step(state, Resto
 void BM_RestoringStepHarmonic(benchmark::State& state) { restoring_step(state, RestoringKind::harmonic); }
 BENCHMARK(BM_RestoringStepNone)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_RestoringStepHarmonic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The force's own two passes on the same cell's particles, per call: the
+// part of the step's difference above that is the force's cost.
+void BM_RestoringForcePasses(benchmark::State& state) {
+  PairSystem sys = system_from(restoring_cell(RestoringKind::none));
+  const ParticleState st = restoring_cell(RestoringKind::none).state();
+  const BulkRegion bulk{st.y_bottom + 2.0, st.y_top - 2.0};
+  RestoringSpec spec;
+  spec.kind = RestoringKind::harmonic;
+  for (auto _ : state) {
+    const RestoringForce f = add_restoring_force(sys.p, spec, bulk, 1.0);
+    benchmark::DoNotOptimize(f);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sys.p.n_flowing));
+}
+BENCHMARK(BM_RestoringForcePasses)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace rheo2d::bench

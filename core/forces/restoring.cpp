@@ -1,36 +1,96 @@
 #include "forces/restoring.hpp"
 
+#include <cstdint>
+#include <cstring>
+
+#include "lanes.hpp"
+
 namespace rheo2d {
 
+namespace {
+// A 0/1 flag as a double by a load, not an integer conversion.
+constexpr double kZeroOne[2] = {0.0, 1.0};
+
+Lanes load2(const double* a) {
+  Lanes v;
+  std::memcpy(&v, a, sizeof v);
+  return v;
+}
+void store2(double* a, Lanes v) { std::memcpy(a, &v, sizeof v); }
+// 0 or 1 per lane: whether the centre is in the bulk, as a double (a
+// multiplier, so the passes are arithmetic: a mask select is lowered lane by
+// lane through integer moves on SSE2).
+Lanes in_bulk(const double* y, double lo, double hi) {
+  const unsigned a = static_cast<unsigned>(y[0] >= lo) & static_cast<unsigned>(y[0] < hi);
+  const unsigned b = static_cast<unsigned>(y[1] >= lo) & static_cast<unsigned>(y[1] < hi);
+  return Lanes{kZeroOne[a], kZeroOne[b]};
+}
+}  // namespace
+
+// Both passes take two particles per register and no branch (species are
+// random along the particle order, so a branch on them would mispredict half
+// the time): the force must stay a small fraction of a step (~20 ns per
+// particle). Counts are summed as doubles (exact below 2^53); every sum runs
+// in fixed lanes and a fixed order, so the result is reproducible to the bit.
+// The small discs' height sum is the bulk's minus the big ones' (heights are
+// O(100) <d>: the difference loses nothing that matters).
 RestoringForce harmonic_restoring_force(const ParticleStore& p, const BulkRegion& bulk, double stiffness,
                                         double pressure) {
-  // Counts and height sums per species, indexed by the species byte (0
-  // small, 1 big), so the loop has no branch on the species.
-  double count[2] = {0, 0}, sum_y[2] = {0, 0};
   const std::size_t n = p.n_flowing;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double y = p.y[i];
-    const double in = bulk.contains(y) ? 1.0 : 0.0;
-    const unsigned s = p.species[i] & 1u;
-    count[s] += in;
-    sum_y[s] += in * y;
+  const double* y = p.y.data();
+  const std::uint8_t* species = p.species.data();
+  const double lo = bulk.lo, hi = bulk.hi;
+  const Lanes zero = lane_broadcast<Lanes>(0.0);
+  Lanes sum_all[2] = {zero, zero}, sum_big[2] = {zero, zero}, n_in[2] = {zero, zero}, n_big[2] = {zero, zero};
+  auto add = [&](std::size_t i, int w) {
+    const Lanes big = {kZeroOne[species[i] & 1u], kZeroOne[species[i + 1] & 1u]};
+    const Lanes counted = in_bulk(y + i, lo, hi);
+    const Lanes yin = load2(y + i) * counted;  // exact: y or 0
+    sum_all[w] += yin;
+    sum_big[w] += yin * big;
+    n_in[w] += counted;
+    n_big[w] += counted * big;
+  };
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    add(i, 0);
+    add(i + 2, 1);
+  }
+  double all = (sum_all[0][0] + sum_all[0][1]) + (sum_all[1][0] + sum_all[1][1]);
+  double big = (sum_big[0][0] + sum_big[0][1]) + (sum_big[1][0] + sum_big[1][1]);
+  double count = (n_in[0][0] + n_in[0][1]) + (n_in[1][0] + n_in[1][1]);
+  double count_big = (n_big[0][0] + n_big[0][1]) + (n_big[1][0] + n_big[1][1]);
+  for (; i < n; ++i) {
+    if (!bulk.contains(y[i])) continue;
+    all += y[i];
+    count += 1;
+    if (species[i] & 1u) big += y[i], count_big += 1;
   }
   RestoringForce f;
-  f.n_small = count[0];
-  f.n_big = count[1];
-  if (count[0] == 0 || count[1] == 0) return f;
-  const double y_big = sum_y[1] / count[1], y_small = sum_y[0] / count[0];
-  f.big = -stiffness * pressure * (y_big - y_small) * (count[0] + count[1]) / count[1];
-  f.small = -f.big * count[1] / count[0];
+  f.n_big = count_big;
+  f.n_small = count - count_big;
+  if (f.n_big == 0 || f.n_small == 0) return f;
+  const double y_big = big / f.n_big, y_small = (all - big) / f.n_small;
+  f.big = -stiffness * pressure * (y_big - y_small) * count / f.n_big;
+  f.small = -f.big * f.n_big / f.n_small;
   return f;
 }
 
 void apply_restoring_force(ParticleStore& p, const BulkRegion& bulk, const RestoringForce& f) {
   if (f.big == 0 && f.small == 0) return;
-  const double by_species[2] = {f.small, f.big};
   const std::size_t n = p.n_flowing;
-  for (std::size_t i = 0; i < n; ++i)
-    if (bulk.contains(p.y[i])) p.fy[i] += by_species[p.species[i] & 1u];
+  double* fy = p.fy.data();
+  const double* y = p.y.data();
+  const std::uint8_t* species = p.species.data();
+  const double by_species[2] = {f.small, f.big};
+  const double lo = bulk.lo, hi = bulk.hi;
+  std::size_t i = 0;
+  for (; i + 2 <= n; i += 2) {  // + the force or + 0 (exact)
+    const Lanes push = {by_species[species[i] & 1u], by_species[species[i + 1] & 1u]};
+    store2(fy + i, load2(fy + i) + push * in_bulk(y + i, lo, hi));
+  }
+  for (; i < n; ++i)
+    if (bulk.contains(y[i])) fy[i] += by_species[species[i] & 1u];
 }
 
 RestoringForce add_restoring_force(ParticleStore& p, const RestoringSpec& spec, const BulkRegion& bulk,
