@@ -623,7 +623,7 @@ TEST(SweepReader, InlineSceneErrorsAreNamedUnderScene) {
                        "a scene key is swept with [[sweep.axis]] (key = \"contact.friction\")"));
   EXPECT_TRUE(contains(only_error(std::string("[sweep]\n[[sweep.axis]]\nkey = \"kind\"\nvalues = [\"mono\"]\n") +
                                   kInlineScene).message,
-                       "did you mean one of 'sizes.kind', 'dynamics.kind', 'fluid.kind', 'drive.kind', 'gravity.kind', 'preparation.kind'?"));
+                       "did you mean one of 'sizes.kind', 'dynamics.kind', 'fluid.kind', 'drive.kind', 'gravity.kind', 'restoring.kind', 'preparation.kind'?"));
 }
 
 TEST(SweepReader, AllErrorsAreCollectedAndThrownOnce) {
