@@ -26,11 +26,13 @@ Sample Replica::Impl::measure(const Snapshot& snap) const {
   if (scene.restoring.kind != RestoringKind::none) {
     s.restoring_force_big = restoring_now.big;
     s.restoring_force_small = restoring_now.small;
-    // F*_b = F_b / (m_b |g|), m_b = pi d_b^2 / 4 (rho = 1; d_b the equal-area
-    // diameter); linear gravity: |g| at the bottom wall, F-dagger.
-    if (scene.gravity.kind != GravityKind::none) {
-      const double d_big = bidisperse_diameters(scene.sizes).big;
-      const double m_big = std::numbers::pi * d_big * d_big / 4.0;
+    // F*_b = F_b / (m_b |g|), m_b a big disc's mass as drawn (rho = 1: its
+    // area; the draw rescales the nominal diameters so their mean is <d>);
+    // linear gravity: |g| at the bottom wall, F-dagger.
+    const auto& p = sys.p;
+    const auto big = std::find(p.species.begin(), p.species.begin() + static_cast<std::ptrdiff_t>(p.n_flowing), 1);
+    if (scene.gravity.kind != GravityKind::none && big != p.species.begin() + static_cast<std::ptrdiff_t>(p.n_flowing)) {
+      const double m_big = p.mass[static_cast<std::size_t>(big - p.species.begin())];
       s.restoring_force_big_reduced = restoring_now.big / (m_big * gravity_magnitude(scene.gravity, walls.pressure));
     }
   }

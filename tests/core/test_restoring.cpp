@@ -54,6 +54,18 @@ TEST(RestoringForce, BalancesOverTheBulkToRoundOff) {
       total += p.fy[i];
       scale += std::abs(p.fy[i]);
     }
+    // The two-lane passes against the formula in plain scalar sums (every
+    // index, the odd tails included).
+    double nb = 0, ns = 0, yb = 0, ys = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (y[i] < bulk.lo || y[i] >= bulk.hi) continue;
+      (sp[i] ? nb : ns) += 1;
+      (sp[i] ? yb : ys) += y[i];
+    }
+    EXPECT_EQ(f.n_big, nb);
+    EXPECT_EQ(f.n_small, ns);
+    const double expected = -spec.stiffness * (yb / nb - ys / ns) * (nb + ns) / nb;
+    EXPECT_NEAR(f.big, expected, 1e-12 * std::abs(expected)) << "trial " << trial << ", n = " << n;
     EXPECT_NEAR(f.n_big * f.big + f.n_small * f.small, 0.0, 1e-14 * f.n_big * std::abs(f.big));
     EXPECT_NEAR(total, 0.0, 1e-13 * scale) << "trial " << trial;
     EXPECT_EQ(p.fy[n], 0.0);  // the wall particle
