@@ -106,9 +106,19 @@ void Replica::start_from(const ParticleState& s) {
 void Replica::shear_to(double target, const std::function<void(const Sample&)>& on_sample) {
   auto& m = *impl_;
   if (m.phase != Phase::shearing) m.prepare();
+  // Steady-state averaging starts at the first sample past start_strain
+  // and, with start_local_strain > 0, at which also the local strain at the
+  // slowest-sheared bulk height has reached start_local_strain.
+  const SamplingSpec& spec = m.scene.sampling;
   auto take_sample = [&] {
     const Sample s = m.measure(m.snapshot());
-    if (m.clock.strain >= m.scene.sampling.start_strain - 1e-12) m.profiles.add(m.snapshot());
+    if (spec.start_local_strain > 0) m.local_strain.add(m.snapshot(), m.clock.time - m.last_sample_time);
+    m.last_sample_time = m.clock.time;
+    if (std::isnan(m.sampling_start) && m.clock.strain >= spec.start_strain - 1e-12 &&
+        (spec.start_local_strain <= 0 ||
+         m.local_strain.slowest_bulk(m.walls, spec.wall_margin) >= spec.start_local_strain))
+      m.sampling_start = m.clock.strain;
+    if (!std::isnan(m.sampling_start)) m.profiles.add(m.snapshot());
     if (on_sample) on_sample(s);
   };
   if (m.drive.kind == DriveKind::steady) {
@@ -190,5 +200,14 @@ const RunCounters& Replica::counters() const { return impl_->counters; }
 const Scene& Replica::scene() const { return impl_->scene; }
 double Replica::time_step() const { return impl_->dt; }
 double Replica::strain() const { return impl_->clock.strain; }
+double Replica::sampling_start() const { return impl_->sampling_start; }
+double Replica::slowest_local_strain() const {
+  return impl_->local_strain.slowest_bulk(impl_->walls, impl_->scene.sampling.wall_margin);
+}
+std::vector<double> Replica::local_strain() const {
+  std::vector<double> out = impl_->local_strain.signed_strain();
+  for (double& g : out) g = std::abs(g);
+  return out;
+}
 
 }  // namespace rheo2d

@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "observables/sample.hpp"
 #include "scene.hpp"
@@ -55,8 +56,11 @@ class Replica {
   void start_from(const ParticleState& state);
 
   // Shear until the accumulated strain reaches `strain`, calling `on_sample`
-  // at every sampling interval. Profiles accumulate once strain passes
-  // scene.sampling.start_strain.
+  // at every sampling interval. Profiles accumulate from the first sample at
+  // which the strain has passed scene.sampling.start_strain and, when
+  // scene.sampling.start_local_strain > 0, the local strain at the
+  // slowest-sheared bulk height has reached it (LocalStrain,
+  // observables/measure.hpp).
   void shear_to(double strain, const std::function<void(const Sample&)>& on_sample = {});
 
   // Advance exactly n steps at the current drive (benchmarks, tests).
@@ -69,6 +73,14 @@ class Replica {
   const Scene& scene() const;
   double time_step() const;
   double strain() const;
+  // The accumulated strain of the first sample in the profiles (the start of
+  // the steady-state window); NaN while averaging has not started.
+  double sampling_start() const;
+  // With sampling.start_local_strain > 0: the local strain |int d<vx>/dy dt|
+  // per profile bin since the start of shear (zeros otherwise).
+  std::vector<double> local_strain() const;
+  // Its smallest value over the bins centred in the bulk (NaN if none).
+  double slowest_local_strain() const;
 
  private:
   struct Impl;

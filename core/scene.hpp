@@ -187,6 +187,9 @@ struct SamplingSpec {
   int per_period = 40;          // oscillatory drive: samples per period (evenly in time)
   double bin_width = 1.0;       // profile bin width in <d>
   double wall_margin = 2.0;     // bulk = gap minus this distance from each wall line
+  // > 0 (steady drive between walls): averages start only once also the
+  // local strain at the slowest-sheared bulk height has reached this.
+  double start_local_strain = 0.0;
   bool operator==(const SamplingSpec&) const = default;
 };
 

@@ -44,7 +44,8 @@ std::string drive_description(const Scene& s) {
 }
 }  // namespace
 
-// Mean and blocked standard error of every sample column over the window.
+// Mean and blocked standard error of every sample column over the window
+// (none when start_strain is NaN: only `samples` = 0).
 std::map<std::string, std::pair<double, double>> summarise_samples(const std::vector<Sample>& samples,
                                                                    double start_strain) {
   std::map<std::string, std::pair<double, double>> out;
@@ -177,8 +178,25 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     prov.status = std::move(status);
     result.profiles = replica.profiles();
     result.final_state = replica.state();
-    result.summary = summarise_samples(result.samples, scene.sampling.start_strain);
+    // The steady window starts where the replica began averaging (at
+    // start_strain, or later under sampling.start_local_strain); a run that
+    // ended before then has none: no profiles, no means, and a flag.
+    const double start = replica.sampling_start();
+    result.summary = summarise_samples(result.samples, start);
     summarise_drive(scene, result.samples, result.summary, result.periods);
+    result.summary["steady_window_missing"] = {std::isnan(start) ? 1.0 : 0.0, 0.0};
+    if (std::isnan(start)) {
+      std::string why = "the strain " + std::to_string(replica.strain()) + " never passed start_strain = " +
+                        std::to_string(scene.sampling.start_strain);
+      if (scene.sampling.start_local_strain > 0 && replica.strain() >= scene.sampling.start_strain - 1e-12)
+        why = "the local strain at the slowest-sheared bulk height reached " +
+              std::to_string(replica.slowest_local_strain()) + ", not start_local_strain = " +
+              std::to_string(scene.sampling.start_local_strain);
+      log("warning: no steady-state window (" + why +
+          "): the run has no profiles and no steady-state means; summary steady_window_missing = 1");
+    } else {
+      result.summary["sampling_start_strain"] = {start, 0.0};
+    }
     prov.finished_utc = utc_now();
     prov.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     prov.particle_steps = replica.counters().particle_steps;

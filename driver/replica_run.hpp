@@ -23,6 +23,10 @@ struct RunHooks {
   std::function<void(const Sample&, const Replica&)> on_sample;  // may throw RunInterrupted
 };
 
+// The summary also holds sampling_start_strain (the strain at which the
+// steady-state averages began) and steady_window_missing (1 when the run
+// ended before they began: then a warning is logged, the profiles are empty
+// and the summary has no means; 0 otherwise).
 // Provenance's program, commit, host, seed and scene fields are filled here;
 // the caller adds command line and file names. A ReplicaFailure ends the run
 // with status "failed: ..." and the data so far; RunInterrupted propagates
@@ -31,7 +35,8 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
                       const RunHooks& hooks = {}, RunResult* partial = nullptr);
 
 // Mean and blocked standard error of every sample column over the window
-// strain >= start_strain; mu and wall_mu as ratios of means; director_angle
+// strain >= start_strain (the replica's sampling_start(); NaN: no window, and
+// the summary holds only `samples` = 0); mu and wall_mu as ratios of means; director_angle
 // (an axis) as the axial mean of the samples' directors, folded into
 // (-90, 90], with the blocked error of their deviations from it.
 std::map<std::string, std::pair<double, double>> summarise_samples(const std::vector<Sample>& samples,

@@ -306,6 +306,9 @@ void visit_scene(S& s, V& v) {
           "oscillatory drive: samples per period, evenly spaced in time");
   v.field("bin_width", s.sampling.bin_width, above(0), "profile bin width in <d>");
   v.field("wall_margin", s.sampling.wall_margin, at_least(0), "bulk = gap minus this distance (in <d>) from each wall line");
+  v.field("start_local_strain", s.sampling.start_local_strain, at_least(0),
+          "gravity flows: > 0 also waits for the local strain |int d<vx>/dy dt| at the slowest-sheared bulk "
+          "height to reach this before averaging (0: off; steady drive between walls)");
   v.end_table();
 }
 
@@ -576,6 +579,22 @@ class SceneReader {
         error_on("restoring.kind", "kind = \"harmonic\" acts over the bulk between the walls (Paper II's walled "
                                    "gravity flow), and cell.boundary = \"lees_edwards\" has none: use "
                                    "boundary = \"walls\", or restoring.kind = \"none\"");
+    }
+
+    // The local-strain start integrates the steady mean shear rate across
+    // the gap between walls: an oscillating flow strains back and forth (its
+    // signed integral does not grow), and a Lees–Edwards box has no walls.
+    if (s.sampling.start_local_strain > 0) {
+      if (ok({"sampling.start_local_strain", "drive.kind"}) && s.drive.kind == DriveKind::oscillatory)
+        error_on("sampling.start_local_strain",
+                 "'start_local_strain' = " + pretty(s.sampling.start_local_strain) +
+                     " needs a steady drive: the signed local strain of an oscillatory one does not accumulate; "
+                     "set start_local_strain = 0, or drive.kind = \"steady\"");
+      if (ok({"sampling.start_local_strain", "cell.boundary"}) && lees_edwards)
+        error_on("sampling.start_local_strain",
+                 "'start_local_strain' = " + pretty(s.sampling.start_local_strain) +
+                     " waits for the slowest-sheared height between walls, and cell.boundary = \"lees_edwards\" "
+                     "has none: set start_local_strain = 0, or cell.boundary = \"walls\"");
     }
 
     // Oscillatory sampling: PHYSICS.md section 5 measures only after >= 10

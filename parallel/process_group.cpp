@@ -11,7 +11,7 @@ namespace rheo2d {
 namespace {
 const ProcessGroup* g_current = nullptr;
 
-bool launched_by_mpi() {
+[[maybe_unused]] bool launched_by_mpi() {
   return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
 }
 }  // namespace

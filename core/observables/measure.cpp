@@ -19,14 +19,14 @@ std::vector<double*> all_fields(StripSums& s) {
           s.m_omega.data(), s.kin_xx.data(), s.kin_xy.data(), s.kin_yy.data(), s.vir_xx.data(),
           s.vir_yy.data(), s.vir_xy.data(), s.vir_yx.data(), s.centres.data(),
           s.contacts_of_centres.data(), s.nonrattlers.data(), s.contacts_of_nonrattlers.data(),
-          s.strip_area.data()};
+          s.diameters_of_centres.data(), s.strip_area.data()};
 }
 
 void resize_all(StripSums& s, std::size_t n) {
   for (auto* v : {&s.area, &s.area_big, &s.mass, &s.m_vx, &s.m_vy, &s.m_omega, &s.kin_xx,
                   &s.kin_xy, &s.kin_yy, &s.vir_xx, &s.vir_yy, &s.vir_xy, &s.vir_yx, &s.centres,
                   &s.contacts_of_centres, &s.nonrattlers, &s.contacts_of_nonrattlers,
-                  &s.strip_area})
+                  &s.diameters_of_centres, &s.strip_area})
     v->assign(n, 0.0);
 }
 
@@ -161,6 +161,8 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
     if (k >= 0) {
       out.centres[k] += 1;
       out.contacts_of_centres[k] += contacts[i];
+      // the diameter in <d>: a disc's 2r, an ellipse's equal-area 2 sqrt(ab)
+      out.diameters_of_centres[k] += p.ellipses ? 2.0 * std::sqrt(p.radius[i] * p.minor[i]) : 2.0 * p.radius[i];
       if (contacts[i] >= 2) {
         out.nonrattlers[k] += 1;
         out.contacts_of_nonrattlers[k] += contacts[i];
@@ -260,7 +262,6 @@ void ProfileAccumulator::add(const Snapshot& s) {
   }
   ++n_;
   gap_sum_ += gap;
-  rate_sum_ += std::abs(s.shear_rate);
   pressure_ = s.walls.pressure;
 }
 
@@ -272,7 +273,7 @@ Profiles ProfileAccumulator::result() const {
   if (pdf_n_ > 0)
     for (double v : pdf_sum_) out.orientation_pdf.push_back(v / static_cast<double>(pdf_n_));
   if (n_ == 0) return out;
-  const double P = pressure_, rate = rate_sum_ / n_;
+  const double P = pressure_;
   for (int k = 0; k < bins_; ++k) {
     // sum_ holds per-sample densities (per unit strip area) summed over samples.
     const double inv = 1.0 / n_;
@@ -288,7 +289,7 @@ Profiles ProfileAccumulator::result() const {
     out.phi_small.push_back(phi - phib);
     out.psi_big.push_back(phi > 0 ? phib / phi : 0.0);
     out.vx.push_back(m > 0 ? sum_.m_vx[k] / m : 0.0);
-    out.omega_over_rate.push_back(m > 0 && rate > 0 ? sum_.m_omega[k] / m / rate : 0.0);
+    out.omega_over_rate.push_back(m > 0 ? sum_.m_omega[k] / m : 0.0);  // the mean spin; over the rate below
     out.sxx.push_back(sxx);
     out.syy.push_back(syy);
     out.shear.push_back(shear);
@@ -296,17 +297,57 @@ Profiles ProfileAccumulator::result() const {
     out.mu.push_back(pressure > 0 ? shear / pressure : 0.0);
     out.theta_yy.push_back(pressure > 0 ? sum_.kin_yy[k] * inv / P / pressure : 0.0);
     out.z.push_back(sum_.centres[k] > 0 ? sum_.contacts_of_centres[k] / sum_.centres[k] : 0.0);
+    // Number-weighted: the mean diameter of the particles centred in the bin
+    // (each sample's count and diameter sum as densities, like z).
+    out.mean_diameter.push_back(sum_.centres[k] > 0 ? sum_.diameters_of_centres[k] / sum_.centres[k] : 0.0);
   }
-  // Local inertial number from the mean velocity gradient (central differences).
+  // The local shear rate |d vx / dy| of the mean-velocity profile (central
+  // differences, one-sided at the ends); the local inertial number
+  // I(y) = |gamma_dot(y)| d(y) / sqrt(P(y) / rho), rho = 1, and the mean spin
+  // over the local rate.
   const std::size_t nb = out.y.size();
+  out.shear_rate.assign(nb, 0.0);
   out.inertial_number.assign(nb, 0.0);
   for (std::size_t k = 0; k < nb; ++k) {
     const std::size_t lo = k ? k - 1 : k, hi = k + 1 < nb ? k + 1 : k;
-    if (hi == lo) continue;
-    const double rate_local = std::abs(out.vx[hi] - out.vx[lo]) / (out.y[hi] - out.y[lo]);
-    if (out.pressure[k] > 0) out.inertial_number[k] = rate_local / std::sqrt(out.pressure[k] * P);
+    if (hi != lo) out.shear_rate[k] = std::abs(out.vx[hi] - out.vx[lo]) / (out.y[hi] - out.y[lo]);
+    const double rate = out.shear_rate[k];
+    if (out.pressure[k] > 0) out.inertial_number[k] = rate * out.mean_diameter[k] / std::sqrt(out.pressure[k] * P);
+    out.omega_over_rate[k] = rate > 0 ? out.omega_over_rate[k] / rate : 0.0;
   }
   return out;
+}
+
+void LocalStrain::add(const Snapshot& s, double interval) {
+  const auto& p = s.particles;
+  const std::size_t bins = strain_.size();
+  const double gap = s.walls.gap(), width = gap / static_cast<double>(bins);
+  std::vector<double> m(bins, 0.0), mvx(bins, 0.0);
+  for (std::size_t i = 0; i < p.n_flowing; ++i) {
+    const double k = std::floor((p.y[i] - s.walls.y_bottom) / width);
+    const std::size_t b = static_cast<std::size_t>(std::clamp(k, 0.0, static_cast<double>(bins - 1)));
+    m[b] += p.mass[i];
+    mvx[b] += p.mass[i] * p.vx[i];
+  }
+  for (std::size_t k = 0; k < bins; ++k) {
+    const std::size_t lo = k ? k - 1 : k, hi = k + 1 < bins ? k + 1 : k;
+    if (hi == lo || !(m[lo] > 0) || !(m[hi] > 0)) continue;
+    const double rate = (mvx[hi] / m[hi] - mvx[lo] / m[lo]) / (static_cast<double>(hi - lo) * width);
+    strain_[k] += rate * interval;
+  }
+}
+
+double LocalStrain::slowest_bulk(const ShearWalls& walls, double wall_margin) const {
+  const BulkRegion bulk = walls.bulk(wall_margin);
+  const double width = walls.gap() / static_cast<double>(strain_.size());
+  double slowest = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t k = 0; k < strain_.size(); ++k) {
+    const double centre = walls.y_bottom + (static_cast<double>(k) + 0.5) * width;
+    if (centre < bulk.lo || centre >= bulk.hi) continue;
+    const double a = std::abs(strain_[k]);
+    if (!(a >= slowest)) slowest = a;  // (NaN at first)
+  }
+  return slowest;
 }
 
 }  // namespace rheo2d

@@ -1,6 +1,7 @@
 #pragma once
 // Observables from one snapshot: the particle state plus the contact forces
 // recorded during the last force evaluation.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -54,6 +55,7 @@ struct StripSums {
   std::vector<double> kin_xx, kin_xy, kin_yy;            // sum w m dv dv
   std::vector<double> vir_xx, vir_yy, vir_xy, vir_yx;    // sum f r_a F_b
   std::vector<double> centres, contacts_of_centres, nonrattlers, contacts_of_nonrattlers;
+  std::vector<double> diameters_of_centres;              // sum of d over the particles centred in the strip
   std::vector<double> strip_area;                        // L_x * height
 };
 StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const MeanFlow& flow);
@@ -68,14 +70,41 @@ class ProfileAccumulator {
   explicit ProfileAccumulator(int bins = 1) : bins_(bins) {}
   void add(const Snapshot& s);
   Profiles result() const;
+  int bins() const { return bins_; }
 
  private:
   int bins_;
   std::int64_t n_ = 0;
-  double gap_sum_ = 0, rate_sum_ = 0, pressure_ = 1;
+  double gap_sum_ = 0, pressure_ = 1;
   StripSums sum_;
   OrientationPdf pdf_sum_{};  // ellipses: sum of the samples' orientation pdfs
   std::int64_t pdf_n_ = 0;
+};
+
+// The local strain across the gap, for the steady-state criterion of
+// gravity flows (PHYSICS.md section 5: sample once the strain at the
+// slowest-sheared height exceeds a threshold). Per bin (`bins` across the
+// instantaneous gap, the profile bins), the signed time integral of the
+// instantaneous mean shear rate d<vx>/dy: at every sample the mass-weighted
+// mean vx of the flowing particles centred in each bin, differenced centrally
+// (one-sided at the ends) over the bin spacing, times the time since the
+// previous sample. Signed, so that velocity noise averages out of the
+// integral; its magnitude is the strain. Steady drive only (an oscillating
+// flow strains back and forth: its signed integral does not grow).
+class LocalStrain {
+ public:
+  explicit LocalStrain(int bins = 1) : strain_(static_cast<std::size_t>(std::max(1, bins)), 0.0) {}
+  // Adds d<vx>/dy of the snapshot times `interval`. A bin whose stencil has an
+  // empty bin gets nothing from this snapshot.
+  void add(const Snapshot& s, double interval);
+  const std::vector<double>& signed_strain() const { return strain_; }
+  // The smallest |strain| over the bins whose centres (in the gap of `walls`)
+  // lie in walls.bulk(wall_margin), i.e. at the slowest-sheared bulk height;
+  // NaN if no bin centre lies in the bulk.
+  double slowest_bulk(const ShearWalls& walls, double wall_margin) const;
+
+ private:
+  std::vector<double> strain_;
 };
 
 }  // namespace rheo2d

@@ -70,12 +70,24 @@ const std::vector<Column>& sample_columns();
 // Steady-state y-profiles, averaged over samples from the sampling start.
 // Bin k spans [k, k+1) * bin_width above the bottom wall line, in a frame that
 // follows the breathing gap (y_hat = (y - y_bot) / H scaled by the mean gap).
+//   shear_rate: the local gamma_dot(y) = |d vx / dy| of the mean-velocity
+//     profile vx (central differences, one-sided at the two end bins).
+//   mean_diameter: d(y), number-weighted: the mean diameter (in <d>; an
+//     ellipse's equal-area one) of the flowing particles whose centres lie
+//     in the bin; 0 where none does.
+//   inertial_number: the local I(y) = gamma_dot(y) d(y) / sqrt(P(y) / rho),
+//     rho = 1, P(y) the bin's pressure (PHYSICS.md section 5).
+//   omega_over_rate: the bin's mass-weighted mean spin omega (counter-clockwise
+//     positive) over the local rate gamma_dot(y) >= 0; 0 where the rate is 0.
+//     In a flow whose vx grows with y (the top wall moving in +x) a particle
+//     turning with the fluid, without rolling against it, spins at half the
+//     vorticity, omega = -gamma_dot(y) / 2: the value -1/2.
 struct Profiles {
   std::vector<double> y;                 // bin centres, <d> above bottom wall line
   std::vector<double> phi, phi_big, phi_small, psi_big;
-  std::vector<double> vx, omega_over_rate;
+  std::vector<double> vx, shear_rate, omega_over_rate;
   std::vector<double> sxx, syy, shear, pressure, mu;
-  std::vector<double> inertial_number, theta_yy, z;
+  std::vector<double> mean_diameter, inertial_number, theta_yy, z;
   // Ellipses: the steady-state mean of the samples' orientation_pdf over the
   // same samples (kOrientationBins values, 1/degree); empty for discs. Not one
   // of fields(): its bins are angles, not heights.

@@ -5,6 +5,7 @@
 //   replica/stepping.cpp     force assembly and the two integrators' sequencing,
 //   replica.cpp              the facade: shear_to with its sampling, state, start_from.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -95,6 +96,13 @@ struct Replica::Impl {
   // --- sampling -----------------------------------------------------------------
   RunCounters counters;
   ProfileAccumulator profiles;
+  // sampling.start_local_strain > 0: the local strain per profile bin since
+  // the start of shear, integrated at every sample over the interval since
+  // the previous one (ending at last_sample_time).
+  LocalStrain local_strain;
+  double last_sample_time = 0;
+  // The accumulated strain of the first sample that entered the profiles; NaN until then.
+  double sampling_start = std::numeric_limits<double>::quiet_NaN();
 
   Impl(const Scene& s, std::uint64_t seed);
 

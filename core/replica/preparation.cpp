@@ -6,6 +6,7 @@
 #include <numbers>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
 
 #include "integrators/overdamped.hpp"
 #include "replica/impl.hpp"
@@ -18,7 +19,11 @@ Replica::Impl::Impl(const Scene& s, std::uint64_t seed)
       profiles(std::max(1, static_cast<int>(std::lround(
                                nominal_gap(s.sizes, s.cell.n_particles, s.cell.width,
                                            s.cell.boundary == Boundary::lees_edwards ? s.cell.packing_fraction : 0.8) /
-                               s.sampling.bin_width)))) {
+                               s.sampling.bin_width)))),
+      local_strain(profiles.bins()) {
+  if (s.sampling.start_local_strain > 0 &&
+      (s.drive.kind != DriveKind::steady || s.cell.boundary == Boundary::lees_edwards))
+    throw std::invalid_argument("sampling.start_local_strain > 0 needs a steady drive between walls");
   set_up();
 }
 
