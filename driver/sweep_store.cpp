@@ -282,9 +282,15 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
         ScalarRecord sc;
         for (const auto& [name, v] : r.summary) sc[name] = v.first;
         red.scalars.add(t.replica, sc);
-        ProfileRecord pr;
-        for (const auto& f : Profiles::fields()) pr[f.name] = r.profiles.*f.field;
-        red.profiles.add(t.replica, pr);
+        // A replica that ended before its steady window (no profile samples)
+        // has empty profiles: it is left out of the profile ensemble.
+        if (r.profiles.n_samples > 0) {
+          ProfileRecord pr;
+          for (const auto& f : Profiles::fields()) pr[f.name] = r.profiles.*f.field;
+          red.profiles.add(t.replica, pr);
+        } else {
+          red.profiles.skip(t.replica);
+        }
         SeriesRecord se;
         for (const auto& c : sample_columns()) {
           if (std::string(c.name) == "strain") continue;

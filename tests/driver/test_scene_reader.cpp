@@ -608,5 +608,36 @@ TEST(SceneReader, ReferenceDocumentsEveryKey) {
   }
 }
 
+// sampling.start_local_strain: 0 (off) by default, any value >= 0 with a
+// steady drive between walls, read back as written; refused below 0, with an
+// oscillatory drive (whose signed local strain does not accumulate) and in a
+// Lees–Edwards box (no walls, no slowest-sheared height between them).
+TEST(SceneReader, LocalStrainStartIsReadAndRefusedWithoutASteadyDriveBetweenWalls) {
+  EXPECT_EQ(read_scene_string("").sampling.start_local_strain, 0.0);
+  const Scene s = read_scene_string("[gravity]\nkind = \"constant\"\ng_star = 0.05\n[sampling]\nstart_local_strain = 3.0\n");
+  EXPECT_EQ(s.sampling.start_local_strain, 3.0);
+  expect_same(read_scene_string(scene_to_toml(s)), s);
+
+  auto e = only_error("[sampling]\nstart_local_strain = -0.5\n");
+  EXPECT_EQ(e.key, "sampling.start_local_strain");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_TRUE(contains(e.message, "'start_local_strain' = -0.5 is out of range; allowed: >= 0")) << e.message;
+  e = only_error("[sampling]\nstart_local_strian = 1.0\n");
+  EXPECT_TRUE(contains(e.message, "did you mean 'start_local_strain'?")) << e.message;
+
+  const std::string osc = replace(kSuspension, "[drive]\n", "[drive]\nkind = \"oscillatory\"\namplitude = 0.1\n");
+  EXPECT_NO_THROW(read_scene_string(osc + "[sampling]\nstart_strain = 4.0\ntotal_strain = 4.4\n"));
+  e = only_error(osc + "[sampling]\nstart_strain = 4.0\ntotal_strain = 4.4\nstart_local_strain = 1.0\n");
+  EXPECT_EQ(e.key, "sampling.start_local_strain");
+  EXPECT_TRUE(contains(e.message, "needs a steady drive")) << e.message;
+  EXPECT_TRUE(contains(e.message, "drive.kind = \"steady\"")) << e.message;
+
+  const std::string le = "[cell]\nboundary = \"lees_edwards\"\nn_particles = 400\nwidth = 18\npacking_fraction = 0.8\n";
+  EXPECT_NO_THROW(read_scene_string(le + "[sampling]\nstart_local_strain = 0.0\n"));
+  e = only_error(le + "[sampling]\nstart_local_strain = 1.0\n");
+  EXPECT_EQ(e.key, "sampling.start_local_strain");
+  EXPECT_TRUE(contains(e.message, "cell.boundary = \"lees_edwards\"")) << e.message;
+}
+
 }  // namespace
 }  // namespace rheo2d

@@ -17,9 +17,11 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "replica.hpp"
+#include "replica_run.hpp"
 
 namespace rheo2d {
 namespace {
@@ -132,6 +134,102 @@ TEST(Gravity, LinearGravityGrowsFromTheTopWall) {
   // Slope tolerance 0.2: the linear profile's fit is noisier (0.91 .. 1.11
   // over seeds 3..6 and two builds of the engine).
   EXPECT_NEAR(expect_hydrostatic(pr, GravityKind::linear, gravity_from_g_star(g_star)), 1.0, 0.2);
+}
+
+// The steady window of a gravity flow (PHYSICS.md section 5: sample once the
+// strain at the slowest-sheared height exceeds a threshold), with
+// sampling.start_local_strain. 300 bidisperse discs under Paper II's
+// constant gravity g* = 0.0348 at I = 0.1: the bulk shears unevenly, and
+// its slowest bin reaches a local strain of 0.4 only at a global strain
+// near 0.9. With start_strain 0.2 the window must open at the first sample
+// at which the slowest bulk bin's local strain (read from the replica at
+// every sample) has reached 0.4, well past start_strain; the profiles and
+// the summary's window hold exactly the samples from there. The local
+// strain is the integral of the instantaneous mean shear rate, so over the
+// window its growth in each bulk bin must match the window's mean-velocity
+// profile gradient times the window's duration (measured: within 5 % one
+// bin inside the bulk; 10 % + 0.03 allowed, as the two use centre- and
+// area-weighted bin means; bins next to the bulk's edges, where the layering
+// at the walls separates the two, are left out). A run of the same scene
+// that stops at strain 0.3 cannot reach 0.4 at its slowest bulk height: it
+// completes with no profiles, no means, steady_window_missing = 1 and a
+// warning.
+TEST(Gravity, AveragingStartsOnceTheSlowestBulkHeightHasTheLocalStrain) {
+  Scene s;
+  s.cell.n_particles = 300;
+  s.cell.width = 15.0;
+  s.gravity.kind = GravityKind::constant;
+  s.gravity.g_star = 0.0348;
+  s.drive.inertial_number = 0.1;
+  s.sampling.start_strain = 0.2;
+  s.sampling.start_local_strain = 0.4;
+  s.sampling.total_strain = 1.6;
+  s.sampling.every_strain = 0.02;
+
+  std::vector<double> slowest, time;
+  std::vector<std::vector<double>> local;
+  RunHooks hooks;
+  hooks.on_sample = [&](const Sample& smp, const Replica& r) {
+    slowest.push_back(r.slowest_local_strain());
+    local.push_back(r.local_strain());
+    time.push_back(smp.time);
+  };
+  const RunResult run = run_replica(s, "", 5, hooks);
+  ASSERT_EQ(run.provenance.status, "complete");
+  ASSERT_EQ(slowest.size(), run.samples.size());
+  std::size_t first = run.samples.size();
+  for (std::size_t k = 0; k < run.samples.size() && first == run.samples.size(); ++k)
+    if (run.samples[k].strain >= s.sampling.start_strain - 1e-12 && slowest[k] >= s.sampling.start_local_strain)
+      first = k;
+  ASSERT_LT(first + 10, run.samples.size()) << "the local strain should reach the threshold well before the end";
+  const double start = run.samples[first].strain;
+  std::printf("local strain %.2f at the slowest bulk height reached at global strain %.3f\n",
+              s.sampling.start_local_strain, start);
+  EXPECT_GT(start, s.sampling.start_strain + 0.2);  // the local criterion is the one that binds
+  ASSERT_TRUE(run.summary.count("sampling_start_strain"));
+  EXPECT_DOUBLE_EQ(run.summary.at("sampling_start_strain").first, start);
+  EXPECT_EQ(run.summary.at("sampling_start_strain").second, 0.0);
+  EXPECT_EQ(run.summary.at("steady_window_missing").first, 0.0);
+  const auto after = static_cast<std::int64_t>(run.samples.size() - first);
+  EXPECT_EQ(run.profiles.n_samples, after);
+  EXPECT_EQ(run.summary.at("samples").first, static_cast<double>(after));
+  // The window's mean of a column is over those samples and no earlier one.
+  double gap = 0;
+  for (std::size_t k = first; k < run.samples.size(); ++k) gap += run.samples[k].gap;
+  EXPECT_NEAR(run.summary.at("gap").first, gap / static_cast<double>(after), 1e-9);
+
+  // Local strain gained over the window (the interval of each sample after
+  // the first in it) against the window's mean shear-rate profile.
+  const Profiles& pr = run.profiles;
+  const double duration = time.back() - time[first];
+  int compared = 0;
+  for (std::size_t k = 0; k < pr.y.size(); ++k) {
+    if (pr.y[k] < s.sampling.wall_margin + 1 || pr.y[k] > pr.mean_gap - s.sampling.wall_margin - 1) continue;
+    const double gained = local.back()[k] - local[first][k];
+    const double expected = pr.shear_rate[k] * duration;
+    EXPECT_NEAR(gained, expected, 0.1 * expected + 0.03) << "bin " << k << " y = " << pr.y[k];
+    ++compared;
+  }
+  EXPECT_GT(compared, 8);
+
+  Scene short_run = s;
+  short_run.sampling.total_strain = 0.3;
+  std::vector<std::string> messages;
+  RunHooks logging;
+  logging.log = [&](const std::string& m) { messages.push_back(m); };
+  const RunResult cut = run_replica(short_run, "", 5, logging);
+  EXPECT_EQ(cut.provenance.status, "complete");
+  EXPECT_EQ(cut.profiles.n_samples, 0);
+  EXPECT_TRUE(cut.profiles.y.empty());
+  EXPECT_EQ(cut.summary.at("steady_window_missing").first, 1.0);
+  EXPECT_EQ(cut.summary.at("samples").first, 0.0);
+  EXPECT_FALSE(cut.summary.count("sampling_start_strain"));
+  EXPECT_FALSE(cut.summary.count("mu"));
+  EXPECT_FALSE(cut.summary.count("gap"));
+  bool warned = false;
+  for (const auto& m : messages) warned = warned || (m.find("warning: no steady-state window") != std::string::npos &&
+                                                      m.find("start_local_strain") != std::string::npos);
+  EXPECT_TRUE(warned);
 }
 
 }  // namespace
