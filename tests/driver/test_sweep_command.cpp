@@ -13,11 +13,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "temp_dir.hpp"
 #include "commands.hpp"
 #include "h5/h5_handle.hpp"
+#include "observables/sample.hpp"
 #include "process_group.hpp"
 #include "sweep_store.hpp"
 
@@ -245,6 +247,47 @@ values = [400.0, 0.01]
     const bool failing = p % 2 == 1;  // second axis varies fastest
     EXPECT_EQ(ok[p], failing ? 0.0 : 2.0) << p;
     EXPECT_EQ(std::isnan(mu[p]), failing) << p;
+  }
+}
+
+// The ensemble holds every profile of Profiles::fields() with its standard
+// error, the local ones (shear_rate, mean_diameter) included. A point whose
+// replicas never reach their steady window (a local strain of 50 in a run of
+// strain 0.6) completes without failures: its replicas are flagged
+// steady_window_missing = 1 in the summary table and left out of the
+// profile ensemble, which is then empty, while the other points average as
+// usual.
+TEST(SweepCommand, EnsembleProfilesHoldEveryFieldAndSkipReplicasWithoutASteadyWindow) {
+  TempDir dir;
+  const auto sweep = write_file(dir.path / "s.toml", tiny_sweep(R"(
+[[sweep.axis]]
+key = "sampling.start_local_strain"
+values = [0.0, 50.0]
+)"));
+  ASSERT_EQ(sweep_command(options(sweep, dir.path / "w.h5", 2)), 0);
+  h5::QuietErrors quiet;
+  h5::File f = h5::open_file_read((dir.path / "w.h5").string());
+  const auto missing = h5::read_dataset<double>(f, "summary/steady_window_missing");
+  const auto ok = h5::read_dataset<double>(f, "summary/replicas_ok");
+  ASSERT_EQ(missing.size(), 6u);
+  for (std::size_t p = 0; p < missing.size(); ++p) {
+    const bool never = p % 2 == 1;  // second axis varies fastest
+    EXPECT_EQ(ok[p], 2.0) << p;
+    EXPECT_EQ(missing[p], never ? 1.0 : 0.0) << p;
+    h5::Group profiles = h5::open_group(f, "points/p000" + std::to_string(p) + "/ensemble/profiles");
+    std::set<std::string> names;
+    for (const auto& link : h5::list_links(profiles)) names.insert(link.name);
+    if (never) {
+      EXPECT_TRUE(names.empty()) << p;
+      continue;
+    }
+    for (const auto& field : Profiles::fields()) {
+      EXPECT_TRUE(names.count(field.name)) << p << " " << field.name;
+      EXPECT_TRUE(names.count(std::string(field.name) + "_stderr")) << p << " " << field.name;
+    }
+    const auto d = h5::read_dataset<double>(profiles, "mean_diameter");
+    ASSERT_FALSE(d.empty());
+    for (double x : d) EXPECT_TRUE(x > 0.5 && x < 2.0) << p << " mean_diameter " << x;
   }
 }
 
