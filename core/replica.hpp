@@ -37,6 +37,8 @@ struct RunCounters {
 
 class Replica {
  public:
+  // Throws std::invalid_argument for sampling.start_local_strain > 0 with an
+  // oscillatory drive or a Lees–Edwards box (the scene reader refuses both).
   Replica(const Scene& scene, std::uint64_t seed);
   ~Replica();
   Replica(Replica&&) noexcept;

@@ -3,6 +3,7 @@
 // message that says what it is.
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -141,7 +142,14 @@ Profiles read_profiles(hid_t file) {
   std::vector<hsize_t> dims;
   p.y = h5::read_dataset<double>(g, "y", &dims);
   expect_shape(g, "y", dims, {p.y.size()});
-  for (const auto& f : Profiles::fields()) p.*f.field = read_shaped<double>(g, f.name, {p.y.size()});
+  for (const auto& f : Profiles::fields()) {
+    // Files of the same format version may lack the local-rate profiles: NaN.
+    const std::string name = f.name;
+    if ((name == "shear_rate" || name == "mean_diameter") && !h5::exists(g, f.name))
+      p.*f.field = std::vector<double>(p.y.size(), std::numeric_limits<double>::quiet_NaN());
+    else
+      p.*f.field = read_shaped<double>(g, f.name, {p.y.size()});
+  }
   if (h5::exists(g, kPdfName)) p.orientation_pdf = read_shaped<double>(g, kPdfName, {kOrientationBins});
   return p;
 }
