@@ -1,0 +1,162 @@
+"""Labelled inputs of the Paper II figure scripts (paper2_profiles.py, paper2_stress.py).
+
+An input is given on the command line as
+
+    LABEL=FILE[:SELECTOR]
+
+LABEL names the curve set in the legend ("Couette", "gravity flow", "HM", ...),
+FILE is a results file, SELECTOR an optional comma-separated list of
+KEY=VALUE conditions on the resolved scene of each point
+("contact.friction=0.4,gravity.g_star=0.0348"; numbers compare to a relative
+1e-9, strings exactly). Without a selector every point of the file is kept.
+
+Each file is read by the loader of its `rheo2d_format` root attribute (LOADERS
+below): "rheo2d-sweep" (per point the ensemble profiles with their `_stderr`
+and the ensemble summary, docs/results-layout.md, "Results file of a sweep")
+and "rheo2d-run" (one replica: its steady-state profiles, standard errors
+taken as zero, and its summary). Another layout is one more function
+returning Entry objects, registered in LOADERS under its format name.
+"""
+import math
+import os
+import sys
+import tomllib
+from dataclasses import dataclass, field
+
+import h5py
+import numpy as np
+
+
+@dataclass
+class Entry:
+    """One curve: a sweep point (or a run) of a labelled input."""
+    label: str
+    source: str                     # "file.h5 p0003"
+    params: dict                    # resolved scene, flattened: {"contact.friction": 0.4, ...}
+    profiles: dict = field(default_factory=dict)   # field -> (mean, stderr) arrays over bins
+    summary: dict = field(default_factory=dict)    # name -> (mean, error)
+    replicas: int = 1
+
+    def get(self, key, default=None):
+        return self.params.get(key, default)
+
+    def profile(self, name):
+        """(y, mean, stderr) over the bins where the field is finite."""
+        y = self.profiles["y"][0]
+        m, e = self.profiles[name]
+        ok = np.isfinite(m)
+        return y[ok], m[ok], np.nan_to_num(e[ok])
+
+    def scalar(self, name):
+        return self.summary.get(name, (math.nan, math.nan))
+
+
+def flatten(table, prefix=""):
+    out = {}
+    for k, v in table.items():
+        if isinstance(v, dict):
+            out.update(flatten(v, prefix + k + "."))
+        else:
+            out[prefix + k] = v
+    return out
+
+
+def _text(x):
+    return x.decode() if isinstance(x, bytes) else str(x)
+
+
+def _summary(names, mean, err):
+    return {_text(n): (float(m), float(e)) for n, m, e in zip(names, mean, err)}
+
+
+def load_sweep(label, path, f):
+    entries = []
+    for name in sorted(f["points"]):
+        g = f["points"][name]
+        params = flatten(tomllib.loads(_text(g["scene_toml"][()])))
+        e = g["ensemble"]
+        prof = {}
+        for k in e["profiles"]:
+            if k.endswith("_stderr"):
+                continue
+            m = e["profiles"][k][()]
+            s = e["profiles"][k + "_stderr"][()] if k + "_stderr" in e["profiles"] else np.zeros_like(m)
+            prof[k] = (m, s)
+        s = e["summary"]
+        entries.append(Entry(label, f"{path} {name}", params, prof,
+                             _summary(s["names"][()], s["mean"][()], s["stderr"][()]),
+                             int(g.attrs.get("replicas_ok", 1))))
+    return entries
+
+
+def load_run(label, path, f):
+    params = flatten(tomllib.loads(_text(f["provenance/scene_toml"][()])))
+    prof = {k: (f["profiles"][k][()], np.zeros_like(f["profiles"][k][()]))
+            for k in f["profiles"] if f["profiles"][k].ndim == 1}
+    s = f["summary"]
+    return [Entry(label, path, params, prof,
+                  _summary(s["names"][()], s["mean"][()], s["stderr"][()]), 1)]
+
+
+LOADERS = {"rheo2d-sweep": load_sweep, "rheo2d-run": load_run}
+
+
+def _same(a, b):
+    if isinstance(a, (int, float)) and not isinstance(a, bool):
+        try:
+            b = float(b)
+        except ValueError:
+            return False
+        return math.isclose(float(a), b, rel_tol=1e-9, abs_tol=1e-12)
+    return _text(a) == _text(b).strip('"')
+
+
+def parse_selector(text):
+    conds = []
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        if "=" not in part:
+            sys.exit(f"selector '{part}': expected KEY=VALUE")
+        k, v = part.split("=", 1)
+        conds.append((k.strip(), v.strip()))
+    return conds
+
+
+def matches(entry, conds):
+    return all(k in entry.params and _same(entry.params[k], v) for k, v in conds)
+
+
+def load_input(spec):
+    """LABEL=FILE[:SELECTOR] -> list of Entry (exits with a message if nothing matches)."""
+    if "=" not in spec:
+        sys.exit(f"input '{spec}': expected LABEL=FILE[:SELECTOR]")
+    label, rest = spec.split("=", 1)
+    path, sel = rest, ""
+    if not os.path.exists(path) and ":" in rest:
+        path, sel = rest.rsplit(":", 1) if rest.count(":") == 1 else rest.split(":", 1)
+    if not os.path.exists(path):
+        sys.exit(f"input '{label}': no file '{path}'")
+    with h5py.File(path, "r") as f:
+        fmt = _text(f.attrs.get("rheo2d_format", ""))
+        if fmt not in LOADERS:
+            sys.exit(f"{path}: format '{fmt}' has no loader (known: {', '.join(LOADERS)})")
+        entries = LOADERS[fmt](label, path, f)
+    conds = parse_selector(sel)
+    kept = [e for e in entries if matches(e, conds)]
+    if not kept:
+        sys.exit(f"input '{label}': no point of {path} matches '{sel}'")
+    return kept
+
+
+def gravity_of(entry):
+    """g* of the point, 0 without gravity."""
+    return 0.0 if entry.get("gravity.kind", "none") == "none" else float(entry.get("gravity.g_star", 0.0))
+
+
+def save(fig, stem):
+    """stem.png (small, for docs) and stem.pdf."""
+    d = os.path.dirname(stem)
+    if d:
+        os.makedirs(d, exist_ok=True)
+    fig.savefig(stem + ".png", dpi=90)
+    fig.savefig(stem + ".pdf")
+    print(f"wrote {stem}.png, {stem}.pdf")
