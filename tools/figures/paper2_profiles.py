@@ -5,7 +5,8 @@ Four panels for one particle friction mu_p:
   (a) phi_tot(y), (b) psi_b(y), (c) psi_b(y) - psi_b^C(y), the departure from
   the Couette reference of the same mu_p (interpolated onto the run's bins;
   the two ensemble standard errors added in quadrature), and (d) the reduced
-  restoring force on a big disc F*_res,b = F_b / (m_b |g|) against g*: the
+  restoring force on a big disc F*_res,b = F_b / (m_b |g|) against g* (linear
+  gravity: F+_res,b = F_b / (m_b |g|_max) against g*_max): the
   time mean over the sampling window with its standard deviation
   (`restoring_force_big_reduced` and `_sd` of the summary, averaged over the
   replicas), for every input that has a restoring force.
@@ -121,13 +122,24 @@ def main(argv=None):
         a_f.text(0.5, 0.5, "no input with a restoring force", transform=a_f.transAxes, ha="center")
     a_f.set_xlim(left=0)
 
+    # the wall bins (half-filled by the walls' rows) would squash the bulk: the
+    # phi axis spans the bins one <d> or more from each wall line
+    inner = [v for _, es in groups for e in es
+             for y, v in zip(*e.profile("phi")[:2]) if 1.0 <= y <= e.profiles["y"][0][-1] - 0.5]
+    if inner:
+        a_phi.set_ylim(min(inner) - 0.03, max(inner) + 0.02)
     a_phi.set_ylabel(r"$\phi_{\rm tot}$")
     a_psi.set_ylabel(r"$\psi_b$")
     a_dpsi.set_ylabel(r"$\psi_b - \psi_b^C$")
     for axis in (a_phi, a_psi, a_dpsi):
         axis.set_xlabel(r"$y$ above the bottom wall $[\langle d\rangle]$")
     a_f.set_xlabel(r"$g^*$")
-    a_f.set_ylabel(r"$F^*_{\rm res,b} = F_b/(m_b|g|)$ (mean $\pm$ sd)")
+    kinds = {e.get("gravity.kind") for _, es in others for e in es}
+    if kinds == {"linear"}:   # F+ = F_b/(m_b |g|_max), |g| at the bottom wall
+        a_f.set_ylabel(r"$F^\dagger_{\rm res,b} = F_b/(m_b|g|_{\max})$ (mean $\pm$ sd)")
+        a_f.set_xlabel(r"$g^*_{\max}$")
+    else:
+        a_f.set_ylabel(r"$F^*_{\rm res,b} = F_b/(m_b|g|)$ (mean $\pm$ sd)")
     a_phi.legend(fontsize=6.5, loc="lower center")
     a_f.legend(fontsize=7)
     for axis, t in zip((a_phi, a_psi, a_dpsi, a_f), "abcd"):
