@@ -63,8 +63,9 @@ void BM_RestoringForcePasses(benchmark::State& state) {
   const BulkRegion bulk{st.y_bottom + 2.0, st.y_top - 2.0};
   RestoringSpec spec;
   spec.kind = RestoringKind::harmonic;
+  const RestoringField field(spec, GravitySpec{}, sys.p, 1, 1.0);
   for (auto _ : state) {
-    const RestoringForce f = add_restoring_force(sys.p, spec, bulk, 1.0);
+    const RestoringForce f = field.add(sys.p, bulk, st.y_bottom, st.y_top - st.y_bottom);
     benchmark::DoNotOptimize(f);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sys.p.n_flowing));

@@ -28,13 +28,11 @@ Sample Replica::Impl::measure(const Snapshot& snap) const {
     s.restoring_force_small = restoring_now.small;
     // F*_b = F_b / (m_b |g|), m_b a big disc's mass as drawn (rho = 1: its
     // area; the draw rescales the nominal diameters so their mean is <d>);
-    // linear gravity: |g| at the bottom wall, F-dagger.
-    const auto& p = sys.p;
-    const auto big = std::find(p.species.begin(), p.species.begin() + static_cast<std::ptrdiff_t>(p.n_flowing), 1);
-    if (scene.gravity.kind != GravityKind::none && big != p.species.begin() + static_cast<std::ptrdiff_t>(p.n_flowing)) {
-      const double m_big = p.mass[static_cast<std::size_t>(big - p.species.begin())];
-      s.restoring_force_big_reduced = restoring_now.big / (m_big * gravity_magnitude(scene.gravity, walls.pressure));
-    }
+    // linear gravity: |g| at the bottom wall, F-dagger. NaN before the shear
+    // (no big mass yet) and without gravity.
+    if (scene.gravity.kind != GravityKind::none)
+      s.restoring_force_big_reduced =
+          restoring_now.big / (restoring.big_mass() * gravity_magnitude(scene.gravity, walls.pressure));
   }
   return s;
 }

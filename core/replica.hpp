@@ -28,6 +28,13 @@ class ReplicaFailure : public std::runtime_error {
   std::int64_t step_;
 };
 
+// The number of profile bins across the gap a replica of `s` uses: the
+// nominal gap (at packing fraction 0.8 between walls) over
+// sampling.bin_width, at least 1. The same for every replica of a scene, so
+// profiles average across an ensemble; a restoring force profile has one
+// value per bin.
+int profile_bins(const Scene& s);
+
 // Counters for throughput reports.
 struct RunCounters {
   std::int64_t steps = 0;

@@ -6,6 +6,7 @@
 // the inertial time unit is sqrt(rho <d>^2 / P) = 1.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace rheo2d {
 
@@ -14,8 +15,10 @@ enum class ParticleShape { disc, ellipse };
 enum class GravityKind { none, constant, linear };
 // A restoring force per species that keeps a bidisperse mixture mixed
 // (PHYSICS.md, Paper II; core/forces/restoring.hpp). harmonic: the Harmonic
-// method, F_b proportional to the bulk segregation y_b - y_s.
-enum class RestoringKind { none, harmonic };
+// method, F_b proportional to the bulk segregation y_b - y_s; profile: a
+// given F_b(y) on the profile bins (the Iterative method's iterates); test:
+// F_b(y) proportional to the local gravity.
+enum class RestoringKind { none, harmonic, profile, test };
 enum class DynamicsKind { inertial, overdamped };
 enum class FluidKind { none, stokes };
 // Stokes force prefactor K_F: 3 pi eta_f (source: lengths in <d>, no size
@@ -150,6 +153,10 @@ struct GravitySpec {
 struct RestoringSpec {
   RestoringKind kind = RestoringKind::none;
   double stiffness = 0.6;  // K_r in F_b = -K_r P (y_b - y_s) N / N_b (harmonic)
+  // profile: F_b in P <d> per profile bin, bottom to top (profile_bins(scene) values).
+  std::vector<double> force_big;
+  // test: F*_b, F_b(y) = F*_b m_b |g(y)| (signed: < 0 pushes big discs down).
+  double reduced_force = 0.0;
   bool operator==(const RestoringSpec&) const = default;
 };
 

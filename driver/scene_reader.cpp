@@ -25,6 +25,7 @@
 
 #include "contact/contact_law.hpp"
 #include "fluid/lubrication.hpp"
+#include "replica.hpp"
 #include "stability.hpp"
 #include "text_format.hpp"
 #include "time_step.hpp"
@@ -144,7 +145,10 @@ constexpr EnumName<SizeKind> size_kinds[] = {
 constexpr EnumName<GravityKind> gravity_kinds[] = {
     {"none", GravityKind::none}, {"constant", GravityKind::constant}, {"linear", GravityKind::linear}};
 
-constexpr EnumName<RestoringKind> restoring_kinds[] = {{"none", RestoringKind::none}, {"harmonic", RestoringKind::harmonic}};
+constexpr EnumName<RestoringKind> restoring_kinds[] = {{"none", RestoringKind::none},
+                                                       {"harmonic", RestoringKind::harmonic},
+                                                       {"profile", RestoringKind::profile},
+                                                       {"test", RestoringKind::test}};
 
 constexpr EnumName<ParticleShape> particle_shapes[] = {
     {"disc", ParticleShape::disc}, {"ellipse", ParticleShape::ellipse}};
@@ -267,8 +271,12 @@ void visit_scene(S& s, V& v) {
 
   v.table("restoring", "A restoring force per species against segregation (Paper II), in the sheared run only");
   v.choice("kind", s.restoring.kind, restoring_kinds,
-           "none, or harmonic (F_b = -K_r P (y_b - y_s) N / N_b over the bulk; bidisperse, walls)");
+           "none, harmonic (F_b = -K_r P (y_b - y_s) N / N_b over the bulk), profile (F_b per profile bin) or "
+           "test (F_b = F*_b m_b |g(y)|); F_s = -F_b N_b / N_s; bidisperse, walls");
   v.field("stiffness", s.restoring.stiffness, above(0), "harmonic: K_r");
+  v.field("force_big", s.restoring.force_big, Range{},
+          "profile: F_b in P <d> on a big disc, one value per profile bin, bottom to top");
+  v.field("reduced_force", s.restoring.reduced_force, Range{}, "test: F*_b = F_b / (m_b |g|), signed (< 0: down)");
   v.end_table();
 
   v.table("integration", "Velocity-Verlet time stepping and neighbour lists");
@@ -435,6 +443,22 @@ class SceneReader {
         return fail(q + " = " + std::to_string(v) + " is too large; at most " +
                     std::to_string(std::numeric_limits<int>::max()));
       return static_cast<int>(v);
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      const auto* a = n->as_array();
+      if (!a) return fail(q + " must be an array of numbers, got " + describe(*n));
+      std::vector<double> v;
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        const toml::node& e = *a->get(k);
+        double x;
+        if (const auto* f = e.as_floating_point()) x = f->get();
+        else if (const auto* i = e.as_integer()) x = static_cast<double>(i->get());
+        else return fail(q + "[" + std::to_string(k) + "] must be a number, got " + describe(e));
+        if (!std::isfinite(x) || !range.contains(x))
+          return fail(q + "[" + std::to_string(k) + "] = " + pretty(x) + " is out of range; allowed: " +
+                      range.text());
+        v.push_back(x);
+      }
+      return v;
     } else if constexpr (std::is_same_v<T, bool>) {
       if (const auto* b = n->as_boolean()) return b->get();
       return fail(q + " must be true or false, got " + describe(*n));
@@ -561,25 +585,46 @@ class SceneReader {
       error_on("drive.kind", "an oscillatory drive is not implemented across Lees-Edwards boundaries (contacts "
                              "across the seam would slip): use drive.kind = \"steady\", or cell.boundary = \"walls\"");
 
-    // The harmonic restoring force moves two species against each other over
-    // the bulk between walls: it needs both species, and walls (a
-    // Lees–Edwards box has no bulk bounded by walls and no gravity to
-    // segregate the species).
-    if (s.restoring.kind == RestoringKind::harmonic) {
-      if (ok({"restoring.kind", "sizes.kind"}) && sz.kind != SizeKind::bidisperse)
-        error_on("restoring.kind", std::string("kind = \"harmonic\" needs two species, but sizes.kind = \"") +
+    // A restoring force moves two species against each other over the bulk
+    // between walls: it needs both species, and walls (a Lees–Edwards box
+    // has no bulk bounded by walls and no gravity to segregate the species).
+    if (s.restoring.kind != RestoringKind::none && ok({"restoring.kind"})) {
+      const std::string kind = "kind = \"" + std::string(enum_name(s.restoring.kind, restoring_kinds)) + "\"";
+      if (ok({"sizes.kind"}) && sz.kind != SizeKind::bidisperse)
+        error_on("restoring.kind", kind + " needs two species, but sizes.kind = \"" +
                                        std::string(enum_name(sz.kind, size_kinds)) +
                                        "\" has one: set sizes.kind = \"bidisperse\", or restoring.kind = \"none\"");
-      else if (ok({"restoring.kind", "sizes.kind", "sizes.big_area_fraction"}) &&
+      else if (ok({"sizes.kind", "sizes.big_area_fraction"}) &&
                (sz.big_area_fraction <= 0 || sz.big_area_fraction >= 1))
-        error_on("restoring.kind", "kind = \"harmonic\" needs two species, but sizes.big_area_fraction = " +
+        error_on("restoring.kind", kind + " needs two species, but sizes.big_area_fraction = " +
                                        pretty(sz.big_area_fraction) +
                                        " leaves one: set it strictly between 0 and 1, or restoring.kind = \"none\"");
-      if (lees_edwards && ok({"restoring.kind", "cell.boundary"}))
-        error_on("restoring.kind", "kind = \"harmonic\" acts over the bulk between the walls (Paper II's walled "
+      if (lees_edwards && ok({"cell.boundary"}))
+        error_on("restoring.kind", kind + " acts over the bulk between the walls (Paper II's walled "
                                    "gravity flow), and cell.boundary = \"lees_edwards\" has none: use "
                                    "boundary = \"walls\", or restoring.kind = \"none\"");
+      if (s.restoring.kind == RestoringKind::test && ok({"gravity.kind"}) && s.gravity.kind == GravityKind::none)
+        error_on("restoring.kind", "kind = \"test\" is proportional to the local gravity, and gravity.kind = "
+                                   "\"none\" has none: set gravity.kind, or use another restoring.kind");
     }
+    // A force profile lives on the scene's profile bins: another grid (a
+    // profile from a scene with another gap, width or bin width) is refused.
+    if (s.restoring.kind == RestoringKind::profile && ok({"restoring.kind", "restoring.force_big", "cell", "sizes"}) &&
+        ok({"sampling.bin_width"})) {
+      const int bins = profile_bins(s);
+      if (static_cast<int>(s.restoring.force_big.size()) != bins)
+        error_on(given("restoring.force_big") ? "restoring.force_big" : "restoring.kind",
+                 "kind = \"profile\" needs one force per profile bin: this scene's profiles have " +
+                     std::to_string(bins) + " bins (the nominal gap over sampling.bin_width), force_big has " +
+                     std::to_string(s.restoring.force_big.size()) + " values");
+    }
+    // (A resolved scene writes every key: an empty list and a zero are no force.)
+    if (!s.restoring.force_big.empty() && s.restoring.kind != RestoringKind::profile && ok({"restoring.kind"}))
+      error_on("restoring.force_big", "'force_big' is the force of kind = \"profile\": set kind = \"profile\", "
+                                      "or remove it");
+    if (s.restoring.reduced_force != 0 && s.restoring.kind != RestoringKind::test && ok({"restoring.kind"}))
+      error_on("restoring.reduced_force", "'reduced_force' is the force of kind = \"test\": set kind = \"test\", "
+                                          "or remove it");
 
     // The local-strain start integrates the steady mean shear rate across
     // the gap between walls: an oscillating flow strains back and forth (its
@@ -740,6 +785,7 @@ class SceneReader {
   }
 
   // A key or a table ("sizes") with no error recorded in or under it.
+  bool given(const std::string& key) const { return where_.count(key) > 0; }
   bool ok(std::initializer_list<std::string_view> keys) const {
     for (std::string_view k : keys)
       for (const std::string& b : bad_) {
@@ -798,6 +844,11 @@ class SceneWriter {
   }
   void field(std::string_view key, const bool& x, Doc doc) { line(key, x ? "true" : "false", doc); }
   void field(std::string_view key, const std::string& x, Doc doc) { line(key, toml_string(x), doc); }
+  void field(std::string_view key, const std::vector<double>& x, Range r, Doc doc) {
+    std::string v = "[";
+    for (std::size_t k = 0; k < x.size(); ++k) v += (k ? ", " : "") + toml_float(x[k]);
+    line(key, v + "]", std::string(doc) + "; allowed " + r.text());
+  }
   template <class E, class Names>
   void choice(std::string_view key, const E& x, const Names& names, Doc doc) {
     line(key, toml_string(enum_name(x, names)), std::string(doc) + "; one of " + join(enum_names(names), ", ", "\""));

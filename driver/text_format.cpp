@@ -84,6 +84,12 @@ std::string toml_literal(const toml::node& value) {
     case toml::node_type::integer: return std::to_string(value.as_integer()->get());
     case toml::node_type::floating_point: return toml_float(value.as_floating_point()->get());
     case toml::node_type::boolean: return value.as_boolean()->get() ? "true" : "false";
+    case toml::node_type::array: {
+      std::string out = "[";
+      const toml::array& a = *value.as_array();
+      for (std::size_t k = 0; k < a.size(); ++k) out += (k ? ", " : "") + toml_literal(*a.get(k));
+      return out + "]";
+    }
     default: return describe(value);
   }
 }

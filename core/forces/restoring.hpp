@@ -14,6 +14,20 @@
 // against each other and pushes nothing as a whole. Big discs above the small
 // ones (y_b > y_s) are pushed down (F_b < 0). No force when a species is
 // absent from the bulk. Recomputed from the positions at every evaluation.
+//
+// profile (the Iterative method's iterate F^m): a given F_b(k) per profile
+// bin k (the bins of the profiles: `bins` equal parts of the instantaneous
+// gap, bottom to top), applied to a bulk particle by the bin holding its
+// centre, with F_s(k) = -F_b(k) N_b / N_s from the counts of the whole
+// mixture (PHYSICS.md: balance holds pointwise with the global N_b, N_s).
+//
+// test (the Test force): proportional to the local gravity,
+//   F_b(y) = F*_b m_b |g(y)|,  F_s(y) = -F_b(y) N_b / N_s,
+// evaluated at the particle's height as gravity is (forces/gravity.hpp), F*_b
+// given (the constant-gravity result), m_b a big disc's mass as drawn.
+#include <limits>
+#include <vector>
+
 #include "particles.hpp"
 #include "scene.hpp"
 #include "walls/shear_walls.hpp"
@@ -34,9 +48,32 @@ RestoringForce harmonic_restoring_force(const ParticleStore& p, const BulkRegion
 // Adds `f` to fy of every flowing particle in the bulk: one pass.
 void apply_restoring_force(ParticleStore& p, const BulkRegion& bulk, const RestoringForce& f);
 
-// The scene's restoring force computed and applied; returns what it applied
-// (zero for kind = none).
-RestoringForce add_restoring_force(ParticleStore& p, const RestoringSpec& spec, const BulkRegion& bulk,
-                                   double pressure);
+// The scene's restoring force in the sheared run, set up when the shear
+// starts (from the particles as drawn: species counts, a big disc's mass).
+// For profile and test, RestoringForce reports the mean force applied to a
+// bulk particle of each species.
+class RestoringField {
+ public:
+  RestoringField() = default;  // kind none: adds nothing
+  // Throws std::invalid_argument for a profile whose length is not `bins`.
+  RestoringField(const RestoringSpec& spec, const GravitySpec& gravity, const ParticleStore& p, int bins,
+                 double pressure);
+
+  RestoringKind kind() const { return kind_; }
+  // A big disc's mass (NaN without big discs), for F* = F_b / (m_b |g|).
+  double big_mass() const { return m_big_; }
+
+  // Computes and adds the force to fy of the bulk particles; returns it.
+  RestoringForce add(ParticleStore& p, const BulkRegion& bulk, double y_bottom, double gap) const;
+
+ private:
+  RestoringKind kind_ = RestoringKind::none;
+  double stiffness_ = 0, pressure_ = 1, m_big_ = std::numeric_limits<double>::quiet_NaN();
+  // profile: (F_s(k), F_b(k)) interleaved, index 2k + species
+  std::vector<double> table_;
+  // test: F on a small / big disc where |g| = g0 (scaled by |g(y)| / g0)
+  double test_small_ = 0, test_big_ = 0;
+  bool linear_ = false;
+};
 
 }  // namespace rheo2d

@@ -91,6 +91,7 @@ struct Replica::Impl {
   std::vector<ContactRecord> contacts;      // contact forces of the recorded step
   std::vector<ContactRecord> hydrodynamic;  // lubrication pair forces of the recorded step
   std::int64_t contacts_step = -1;
+  RestoringField restoring;                 // set up on entering the shearing phase
   RestoringForce restoring_now;             // the restoring force of the last evaluation (zero unless shearing)
 
   // --- sampling -----------------------------------------------------------------

@@ -40,6 +40,7 @@ void Replica::Impl::enter(Phase next) {
       clock.time = clock.strain = clock.shear_strain = 0.0;
       clock.shear_rate = drive.shear_rate(0.0);
       if (overdamped) health.dt_key = "integration.dt_over_tv";
+      restoring = RestoringField(scene.restoring, scene.gravity, sys.p, profiles.bins(), walls.pressure);
       std::vector<double>().swap(swelling.full_radius);  // no swelling from here on
       std::vector<double>().swap(swelling.full_minor);
       break;

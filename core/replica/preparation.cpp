@@ -16,15 +16,18 @@ namespace rheo2d {
 
 Replica::Impl::Impl(const Scene& s, std::uint64_t seed)
     : scene(s), law(FrictionlessDiscs{}), rng(seed),
-      profiles(std::max(1, static_cast<int>(std::lround(
-                               nominal_gap(s.sizes, s.cell.n_particles, s.cell.width,
-                                           s.cell.boundary == Boundary::lees_edwards ? s.cell.packing_fraction : 0.8) /
-                               s.sampling.bin_width)))),
+      profiles(profile_bins(s)),
       local_strain(profiles.bins()) {
   if (s.sampling.start_local_strain > 0 &&
       (s.drive.kind != DriveKind::steady || s.cell.boundary == Boundary::lees_edwards))
     throw std::invalid_argument("sampling.start_local_strain > 0 needs a steady drive between walls");
   set_up();
+}
+
+int profile_bins(const Scene& s) {
+  const double phi = s.cell.boundary == Boundary::lees_edwards ? s.cell.packing_fraction : 0.8;
+  const double gap = nominal_gap(s.sizes, s.cell.n_particles, s.cell.width, phi);
+  return std::max(1, static_cast<int>(std::lround(gap / s.sampling.bin_width)));
 }
 
 void Replica::Impl::set_up() {

@@ -66,7 +66,7 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   // and its effect is measured from there; settling at rest has no
   // segregation to counter.
   restoring_now = phase == Phase::shearing
-                      ? add_restoring_force(p, scene.restoring, walls.bulk(scene.sampling.wall_margin), walls.pressure)
+                      ? restoring.add(p, walls.bulk(scene.sampling.wall_margin), walls.y_bottom, walls.gap())
                       : RestoringForce{};
   if (with_fluid && !overdamped && !preparing()) {
     add_stokes_drag(p, flow(), fluid, ellipse_drag ? &*ellipse_drag : nullptr);

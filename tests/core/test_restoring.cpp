@@ -1,12 +1,18 @@
-// The harmonic restoring force (core/forces/restoring.hpp) on configurations
-// built by hand: its force balance, its value against the formula evaluated
-// here independently, its sign, and that it acts on the bulk only.
+// The restoring forces (core/forces/restoring.hpp) on configurations built
+// by hand. Harmonic: its force balance, its value against the formula
+// evaluated here independently, its sign, and that it acts on the bulk only.
+// Profile: each bulk particle gets its bin's force, the small ones balanced
+// with the global counts. Test: the force on a big disc is F*_b times its
+// weight, wherever it is, by comparison with the gravity force itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <cstdint>
 #include <vector>
 
+#include "forces/gravity.hpp"
 #include "forces/restoring.hpp"
 #include "random.hpp"
 #include "test_helpers.hpp"
@@ -31,6 +37,13 @@ ParticleStore store_of(const std::vector<double>& y, const std::vector<std::uint
   return p;
 }
 
+// The scene's force as a replica applies it, for a cell [0, gap) with `bins`
+// profile bins.
+RestoringForce apply(ParticleStore& p, const RestoringSpec& spec, const BulkRegion& bulk, double pressure,
+                     const GravitySpec& gravity = {}, int bins = 1, double gap = 30.0) {
+  return RestoringField(spec, gravity, p, bins, pressure).add(p, bulk, 0.0, gap);
+}
+
 TEST(RestoringForce, BalancesOverTheBulkToRoundOff) {
   RandomStream rng(11);
   for (int trial = 0; trial < 20; ++trial) {
@@ -46,7 +59,7 @@ TEST(RestoringForce, BalancesOverTheBulkToRoundOff) {
     RestoringSpec spec;
     spec.kind = RestoringKind::harmonic;
     spec.stiffness = 0.6;
-    const RestoringForce f = add_restoring_force(p, spec, bulk, 1.0);
+    const RestoringForce f = apply(p, spec, bulk, 1.0);
     ASSERT_GT(f.n_big, 0);
     ASSERT_GT(f.n_small, 0);
     double total = 0, scale = 0;
@@ -104,7 +117,7 @@ TEST(RestoringForce, SegregatedBigAboveSmallIsPushedDownByTheFormula) {
   RestoringSpec spec;
   spec.kind = RestoringKind::harmonic;
   spec.stiffness = K;
-  const RestoringForce f = add_restoring_force(p, spec, bulk, P);
+  const RestoringForce f = apply(p, spec, bulk, P);
   EXPECT_EQ(f.n_big, nb);
   EXPECT_EQ(f.n_small, ns);
   EXPECT_LT(f.big, 0.0);  // big above: pushed down
@@ -126,7 +139,7 @@ TEST(RestoringForce, NoneOrOneSpeciesInTheBulkPushesNothing) {
   const BulkRegion bulk{2.0, 18.0};
   RestoringSpec spec;
   spec.kind = RestoringKind::harmonic;
-  const RestoringForce f = add_restoring_force(p, spec, bulk, 1.0);
+  const RestoringForce f = apply(p, spec, bulk, 1.0);
   EXPECT_EQ(f.big, 0.0);
   EXPECT_EQ(f.small, 0.0);
   EXPECT_EQ(f.n_big, 0.0);
@@ -134,9 +147,100 @@ TEST(RestoringForce, NoneOrOneSpeciesInTheBulkPushesNothing) {
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p.fy[i], 0.0);
   spec.kind = RestoringKind::none;
   p.species[0] = 1;
-  const RestoringForce off = add_restoring_force(p, spec, bulk, 1.0);
+  const RestoringForce off = apply(p, spec, bulk, 1.0);
   EXPECT_EQ(off.big, 0.0);
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p.fy[i], 0.0);
+}
+
+// Random heights over [0, gap) and species, as for the harmonic balance test.
+ParticleStore random_store(RandomStream& rng, std::size_t n, double gap, std::vector<double>& y,
+                           std::vector<std::uint8_t>& sp) {
+  y.resize(n);
+  sp.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    y[i] = gap * rng.uniform();
+    sp[i] = rng.uniform() < 0.4 ? 1 : 0;
+  }
+  return store_of(y, sp);
+}
+
+TEST(RestoringForce, ProfileGivesEachBulkParticleItsBinsForce) {
+  RandomStream rng(5);
+  const double gap = 30.0;
+  const int bins = 15;  // bins of width 2
+  RestoringSpec spec;
+  spec.kind = RestoringKind::profile;
+  for (int k = 0; k < bins; ++k) spec.force_big.push_back(-0.1 * (k + 1) + 0.03 * k * k);
+  for (int trial = 0; trial < 5; ++trial) {
+    const std::size_t n = 301 + rng.below(200);  // odd and even counts: the scalar tail too
+    std::vector<double> y;
+    std::vector<std::uint8_t> sp;
+    ParticleStore p = random_store(rng, n, gap, y, sp);
+    const BulkRegion bulk{3.0, 27.0};
+    const RestoringForce f = apply(p, spec, bulk, 1.0, {}, bins, gap);
+    double nb_all = 0;
+    for (auto c : sp) nb_all += c;
+    const double balance = -nb_all / (static_cast<double>(n) - nb_all);  // global counts
+    double sum_big = 0, sum_small = 0, nb = 0, ns = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (y[i] < bulk.lo || y[i] >= bulk.hi) {
+        EXPECT_EQ(p.fy[i], 0.0) << "outside the bulk: " << i;
+        continue;
+      }
+      const double fb = spec.force_big[static_cast<std::size_t>(y[i] / 2.0)];
+      const double expected = sp[i] ? fb : balance * fb;
+      EXPECT_NEAR(p.fy[i], expected, 1e-15) << "particle " << i << " at y = " << y[i];
+      (sp[i] ? sum_big : sum_small) += expected;
+      (sp[i] ? nb : ns) += 1;
+    }
+    EXPECT_EQ(f.n_big, nb);
+    EXPECT_EQ(f.n_small, ns);
+    EXPECT_NEAR(f.big, sum_big / nb, 1e-14);
+    EXPECT_NEAR(f.small, sum_small / ns, 1e-14);
+    EXPECT_EQ(p.fy[n], 0.0);  // the wall particle
+  }
+  // A profile on another bin grid is refused.
+  std::vector<double> y;
+  std::vector<std::uint8_t> sp;
+  ParticleStore p = random_store(rng, 10, gap, y, sp);
+  EXPECT_THROW(RestoringField(spec, {}, p, bins + 1, 1.0), std::invalid_argument);
+}
+
+TEST(RestoringForce, TestForceIsTheReducedForceTimesTheLocalWeight) {
+  RandomStream rng(9);
+  const double gap = 30.0, P = 1.0, reduced = -0.37;
+  for (GravityKind kind : {GravityKind::constant, GravityKind::linear}) {
+    GravitySpec g;
+    g.kind = kind;
+    g.g_star = 0.0348;
+    RestoringSpec spec;
+    spec.kind = RestoringKind::test;
+    spec.reduced_force = reduced;
+    std::vector<double> y;
+    std::vector<std::uint8_t> sp;
+    ParticleStore p = random_store(rng, 401, gap, y, sp);
+    const BulkRegion bulk{2.0, 28.0};
+    // The weight of every particle where it is, from the gravity module.
+    add_gravity(p, g, P, 0.0, gap);
+    std::vector<double> weight(p.n_flowing);
+    for (std::size_t i = 0; i < p.n_flowing; ++i) weight[i] = -p.fy[i], p.fy[i] = 0.0;
+    apply(p, spec, bulk, P, g, 1, gap);
+    double nb = 0;
+    for (auto c : sp) nb += c;
+    const double ns = static_cast<double>(sp.size()) - nb;
+    const double m_big = p.mass[static_cast<std::size_t>(std::find(sp.begin(), sp.end(), 1) - sp.begin())];
+    for (std::size_t i = 0; i < p.n_flowing; ++i) {
+      if (!bulk.contains(y[i])) {
+        EXPECT_EQ(p.fy[i], 0.0);
+        continue;
+      }
+      // F_b(y) = F*_b m_b |g(y)|: the big disc's own weight times F*_b; a
+      // small disc's is -N_b/N_s times a big disc's at its height.
+      const double big_weight = sp[i] ? weight[i] : weight[i] * m_big / p.mass[i];
+      const double expected = reduced * big_weight * (sp[i] ? 1.0 : -nb / ns);
+      EXPECT_NEAR(p.fy[i], expected, 1e-13 * std::abs(expected)) << "y = " << y[i];
+    }
+  }
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "contact/contact_law.hpp"
+#include "replica.hpp"
 #include "stability.hpp"
 
 namespace rheo2d {
@@ -289,6 +290,49 @@ TEST(SceneReader, RestoringForceIsReadAndRefusedWithOneSpeciesOrWithoutWalls) {
   EXPECT_TRUE(contains(e.message, "cell.boundary = \"lees_edwards\""));
   // Off, the same scenes read.
   EXPECT_NO_THROW(read_scene_string("[sizes]\nkind = \"mono\"\n[restoring]\nkind = \"none\"\n"));
+}
+
+TEST(SceneReader, ProfileAndTestRestoringForcesFitTheBinsAndNeedGravity) {
+  // A profile has one value per profile bin of this scene.
+  const Scene plain = read_scene_string("");
+  const int bins = profile_bins(plain);
+  ASSERT_GT(bins, 2);
+  std::string values;
+  for (int k = 0; k < bins; ++k) values += (k ? ", " : "") + std::to_string(-0.01 * k);
+  const Scene s = read_scene_string("[restoring]\nkind = \"profile\"\nforce_big = [" + values + "]\n");
+  ASSERT_EQ(s.restoring.force_big.size(), static_cast<std::size_t>(bins));
+  EXPECT_EQ(s.restoring.force_big[2], -0.02);
+  expect_same(read_scene_string(scene_to_toml(s)), s);
+  // Another bin grid (one value too many, or a wider cell) is refused.
+  auto e = only_error("[restoring]\nkind = \"profile\"\nforce_big = [" + values + ", 0.0]\n");
+  EXPECT_EQ(e.key, "restoring.force_big");
+  EXPECT_TRUE(contains(e.message, std::to_string(bins) + " bins"));
+  e = only_error("[cell]\nwidth = 25.0\n[restoring]\nkind = \"profile\"\nforce_big = [" + values + "]\n");
+  EXPECT_EQ(e.key, "restoring.force_big");
+  e = only_error("[restoring]\nkind = \"profile\"\n");
+  EXPECT_EQ(e.key, "restoring.kind");
+  e = only_error("[restoring]\nkind = \"profile\"\nforce_big = [0.1, \"x\"]\n");
+  EXPECT_EQ(e.key, "restoring.force_big");
+  EXPECT_TRUE(contains(e.message, "force_big'[1] must be a number"));
+
+  // The test force scales the local gravity: none is refused.
+  const Scene t = read_scene_string("[gravity]\nkind = \"linear\"\ng_star = 0.0348\n[restoring]\nkind = \"test\"\n"
+                                    "reduced_force = -0.4\n");
+  EXPECT_EQ(t.restoring.kind, RestoringKind::test);
+  EXPECT_EQ(t.restoring.reduced_force, -0.4);
+  expect_same(read_scene_string(scene_to_toml(t)), t);
+  e = only_error("[restoring]\nkind = \"test\"\nreduced_force = -0.4\n");
+  EXPECT_EQ(e.key, "restoring.kind");
+  EXPECT_TRUE(contains(e.message, "gravity"));
+  // Each kind's own key with another kind is a mistake, not ignored.
+  e = only_error("[restoring]\nkind = \"harmonic\"\nreduced_force = -0.4\n");
+  EXPECT_EQ(e.key, "restoring.reduced_force");
+  e = only_error("[restoring]\nkind = \"none\"\nforce_big = [0.0]\n");
+  EXPECT_EQ(e.key, "restoring.force_big");
+  // Like harmonic, they need two species.
+  e = only_error("[sizes]\nkind = \"mono\"\n[gravity]\nkind = \"constant\"\ng_star = 0.01\n[restoring]\nkind = \"test\"\n");
+  EXPECT_EQ(e.key, "restoring.kind");
+  EXPECT_TRUE(contains(e.message, "needs two species"));
 }
 
 // A valid overdamped suspension scene: the lines each check below breaks.
