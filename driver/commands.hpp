@@ -22,6 +22,8 @@ struct SweepOptions {
 
 std::string version_text();
 int sweep_command(const SweepOptions& options);
+// The Iterative method of a sweep file with an [iterate] table (driver/iterate_command.cpp).
+int iterate_command(const SweepOptions& options);
 int merge_command(const std::string& sweep_path, const std::string& output_path,
                   const std::string& command_line);
 int run_command(const RunOptions& options);

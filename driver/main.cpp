@@ -39,6 +39,17 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--dry-run", sweep.dry_run, "print the task table and estimated cost, run nothing");
   sweep_cmd->add_option("--shard", shard, "i/K: run only tasks with index % K == i (then `rheo2d merge`)");
 
+  rheo2d::SweepOptions iterate = sweep;
+  auto* iterate_cmd =
+      app.add_subcommand("iterate", "the Iterative method: rounds of each point's ensemble under the force they find");
+  iterate_cmd->add_option("sweep", iterate.sweep_path, "sweep file (TOML) with an [iterate] table")
+      ->required()
+      ->check(CLI::ExistingFile);
+  iterate_cmd->add_option("-o,--output", iterate.output_path, "results file (HDF5); required unless --dry-run");
+  iterate_cmd->add_option("-j,--threads", iterate.threads, "worker threads")->check(CLI::PositiveNumber);
+  iterate_cmd->add_flag("--resume", iterate.resume, "continue an interrupted iteration from its finished runs");
+  iterate_cmd->add_flag("--dry-run", iterate.dry_run, "print the task table and estimated cost, run nothing");
+
   std::string merge_sweep, merge_output;
   auto* merge_cmd = app.add_subcommand("merge", "assemble the results of a sharded sweep");
   merge_cmd->add_option("sweep", merge_sweep, "sweep file (TOML)")->required()->check(CLI::ExistingFile);
@@ -82,6 +93,14 @@ int main(int argc, char** argv) {
       return 2;
     }
     return rheo2d::sweep_command(sweep);
+  }
+  if (*iterate_cmd) {
+    iterate.command_line = run.command_line;
+    if (iterate.output_path.empty() && !iterate.dry_run) {
+      std::cerr << "rheo2d iterate: --output is required (unless --dry-run)\n";
+      return 2;
+    }
+    return rheo2d::iterate_command(iterate);
   }
   if (*merge_cmd) return rheo2d::merge_command(merge_sweep, merge_output, run.command_line);
   if (*validate_cmd) return rheo2d::validate_command(validate_path);

@@ -156,7 +156,7 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
 }
 
 RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::uint64_t seed,
-                      const RunHooks& hooks, RunResult* partial) {
+                      const RunHooks& hooks, RunResult* partial, const ParticleState* start) {
   RunResult result;
   auto& prov = result.provenance;
   prov.program_version = build::version;
@@ -172,6 +172,7 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
   };
 
   Replica replica(scene, seed);
+  if (start) replica.start_from(*start);
   std::optional<std::chrono::steady_clock::time_point> shear_start;  // set once prepared
   std::int64_t shear_from = 0, shear_builds_from = 0;
   auto finish = [&](std::string status) {
@@ -209,11 +210,11 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
   try {
     log(scene.name + ": " + std::to_string(scene.cell.n_particles) + " particles, dt = " +
         std::to_string(replica.time_step()) + ", seed " + std::to_string(seed));
-    replica.prepare();
+    if (!start) replica.prepare();
     shear_start = std::chrono::steady_clock::now();
     shear_from = replica.counters().particle_steps;
     shear_builds_from = replica.counters().list_builds;
-    log("prepared after " + std::to_string(replica.counters().steps) + " steps; shearing (" + drive_description(scene) +
+    log((start ? std::string("started from the given state") : "prepared after " + std::to_string(replica.counters().steps) + " steps") + "; shearing (" + drive_description(scene) +
         ") to strain " + std::to_string(scene.sampling.total_strain));
     replica.shear_to(scene.sampling.total_strain, [&](const Sample& s) {
       result.samples.push_back(s);

@@ -31,8 +31,12 @@ struct RunHooks {
 // the caller adds command line and file names. A ReplicaFailure ends the run
 // with status "failed: ..." and the data so far; RunInterrupted propagates
 // with `partial` (if given) holding the data so far, status "interrupted ...".
+// With `start`, the replica shears from that state (Replica::start_from: a
+// state of the same scene and seed's particles) instead of preparing; a
+// state that does not fit throws std::invalid_argument before anything runs.
 RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::uint64_t seed,
-                      const RunHooks& hooks = {}, RunResult* partial = nullptr);
+                      const RunHooks& hooks = {}, RunResult* partial = nullptr,
+                      const ParticleState* start = nullptr);
 
 // Mean and blocked standard error of every sample column over the window
 // strain >= start_strain (the replica's sampling_start(); NaN: no window, and

@@ -75,6 +75,11 @@ int sweep_command(const SweepOptions& o) {
     std::cerr << e.what() << "\nnothing was run or written\n";
     return 2;
   }
+  if (sweep.iterate) {
+    std::cerr << o.sweep_path << ": the file has an [iterate] table: run it with `rheo2d iterate`, which runs its "
+              << "rounds in order (a sweep would run each point once)\n";
+    return 2;
+  }
   const ProcessGroup& group = ProcessGroup::current();
   if (o.dry_run) {
     if (group.rank() == 0) std::cout << task_table(sweep);

@@ -134,11 +134,13 @@ class SweepParser {
 
     read_top_level(root);
     if (sweep_tbl_) read_sweep_table(sweep);
+    if (iterate_tbl_) read_iterate_table(sweep);
     read_base(root, sweep);
     plan_points();
     check_listed_points();
 
     if (!planned_.empty()) check_points();
+    if (sweep.iterate) check_iterated_points();
     throw_if_errors();
 
     sweep.points = std::move(points_);
@@ -192,9 +194,16 @@ class SweepParser {
   // --- the top level: [sweep] and an optional inline [scene]
 
   void read_top_level(const toml::table& root) {
-    static const std::vector<std::string> known{"sweep", "scene"};
+    static const std::vector<std::string> known{"sweep", "scene", "iterate"};
     for (auto&& [k, node] : root) {
       const std::string key(k.str());
+      if (key == "iterate") {
+        iterate_tbl_ = node.as_table();
+        iterate_pos_ = pos_of(node.source());
+        if (!iterate_tbl_)
+          error(iterate_pos_, key, "'iterate' must be a table ([iterate] with keys below it), got " + describe(node));
+        continue;
+      }
       if (key == "sweep") {
         sweep_tbl_ = node.as_table();
         if (!sweep_tbl_)
@@ -316,6 +325,92 @@ class SweepParser {
         }
         error(pos_of(k.source()), "sweep." + key, std::move(msg));
       }
+    }
+  }
+
+  // A number key of [iterate] within `range` (closed unless said), or nullopt.
+  std::optional<double> number(const toml::node& n, const std::string& key, double lo, double hi, bool lo_open) {
+    double v;
+    if (const auto* f = n.as_floating_point()) v = f->get();
+    else if (const auto* i = n.as_integer()) v = static_cast<double>(i->get());
+    else {
+      error(pos_of(n.source()), "iterate." + key, ticked(key) + " must be a number, got " + describe(n));
+      return std::nullopt;
+    }
+    if (!std::isfinite(v) || (lo_open ? v <= lo : v < lo) || v > hi) {
+      error(pos_of(n.source()), "iterate." + key,
+            ticked(key) + " = " + toml_float(v) + " is out of range; allowed: " + (lo_open ? "(" : "[") +
+                toml_float(lo) + ", " + (hi == std::numeric_limits<double>::infinity() ? "inf)" : toml_float(hi) + "]"));
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  void read_iterate_table(Sweep& sweep) {
+    static const std::vector<std::string> known{"kappa",      "max_rounds",         "chi2_target",
+                                                "rounds_below", "half_width",       "round_total_strain",
+                                                "round_start_strain"};
+    const double inf = std::numeric_limits<double>::infinity();
+    IterationSpec it;
+    for (auto&& [k, node] : *iterate_tbl_) {
+      const std::string key(k.str());
+      auto as_int = [&](int& field, std::int64_t lo, std::int64_t hi) {
+        const std::size_t before = errors_.size();
+        if (auto v = integer(node, key, lo, hi)) field = static_cast<int>(*v);
+        for (std::size_t e = before; e < errors_.size(); ++e) errors_[e].key = "iterate." + key;
+      };
+      if (key == "kappa") {
+        if (auto v = number(node, key, 0, 10, true)) it.kappa = *v;
+      } else if (key == "chi2_target") {
+        if (auto v = number(node, key, 0, inf, true)) it.chi2_target = *v;
+      } else if (key == "round_total_strain") {
+        if (auto v = number(node, key, 0, inf, true)) it.round_total_strain = *v;
+      } else if (key == "round_start_strain") {
+        if (auto v = number(node, key, 0, inf, false)) it.round_start_strain = *v;
+      } else if (key == "max_rounds") {
+        as_int(it.max_rounds, 1, 1000);
+      } else if (key == "rounds_below") {
+        as_int(it.rounds_below, 1, 100);
+      } else if (key == "half_width") {
+        as_int(it.half_width, 1, 100);
+      } else {
+        std::string msg = "unknown key " + ticked(key) + " in [iterate]";
+        if (auto sug = did_you_mean(key, known)) msg += "; did you mean " + ticked(*sug) + "?";
+        else msg += "; known keys in [iterate]: " + join(known, ", ");
+        error(pos_of(k.source()), "iterate." + key, std::move(msg));
+      }
+    }
+    if (std::isfinite(it.round_total_strain) && std::isfinite(it.round_start_strain) &&
+        !(it.round_start_strain < it.round_total_strain))
+      error(iterate_pos_, "iterate.round_start_strain",
+            "'round_start_strain' = " + toml_float(it.round_start_strain) + " must be below round_total_strain = " +
+                toml_float(it.round_total_strain) + ": averaging would start after the round ends");
+    sweep.iterate = it;
+  }
+
+  // The Iterative method needs, at every point, a segregating gravity flow
+  // of two species between walls under a steady drive, no restoring force
+  // of its own (the rounds set it) and replicas for the errors.
+  void check_iterated_points() {
+    if (replicas_ < 2)
+      error(sweep_pos_, "sweep.replicas",
+            "[iterate] needs at least 2 replicas: each round's psi_b profile takes its error from their spread");
+    for (const SweepPoint& p : points_) {
+      const Scene& s = p.scene;
+      const std::string at = " (point " + std::to_string(p.index) + ": " + p.origin + ")";
+      auto refuse = [&](const std::string& key, const std::string& why) { error(iterate_pos_, key, why + at); };
+      if (s.gravity.kind == GravityKind::none)
+        refuse("gravity.kind", "[iterate] measures the force against a gravity flow's segregation: the scene has "
+                               "gravity.kind = \"none\" (its Couette reference is made from it by the iteration)");
+      if (s.sizes.kind != SizeKind::bidisperse || !(s.sizes.big_area_fraction > 0 && s.sizes.big_area_fraction < 1))
+        refuse("sizes.kind", "[iterate] needs two species: sizes.kind = \"bidisperse\" with 0 < big_area_fraction < 1");
+      if (s.cell.boundary != Boundary::walls)
+        refuse("cell.boundary", "[iterate] acts over the bulk between walls: cell.boundary must be \"walls\"");
+      if (s.restoring.kind != RestoringKind::none)
+        refuse("restoring.kind", "[iterate] sets the restoring force of every round itself: the scene must have "
+                                 "restoring.kind = \"none\"");
+      if (s.drive.kind != DriveKind::steady)
+        refuse("drive.kind", "[iterate] compares steady profiles: drive.kind must be \"steady\"");
     }
   }
 
@@ -809,6 +904,8 @@ class SweepParser {
 
   const toml::table* sweep_tbl_ = nullptr;
   const toml::table* inline_scene_ = nullptr;
+  const toml::table* iterate_tbl_ = nullptr;
+  Pos iterate_pos_;
   Pos sweep_pos_, scene_table_pos_, scene_file_pos_;
   bool has_scene_file_ = false;
   std::string scene_file_;

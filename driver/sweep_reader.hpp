@@ -11,6 +11,8 @@
 // file of the axis value or point entry that causes them.
 // The format, point order, seeds and errors: docs/sweep-reference.md.
 #include <cstdint>
+#include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -39,6 +41,21 @@ struct SweepTask {
   std::uint64_t seed = 0;  // task_seed(sweep seed, point, replica), parallel/seeds.hpp
 };
 
+// The Iterative method run over every point of the sweep ([iterate], read by
+// `rheo2d iterate`; docs/paper2.md): rounds of the point's ensemble, each
+// under the force profile the rounds before it found.
+struct IterationSpec {
+  double kappa = 0.2;          // gain of the update, PHYSICS.md's kappa
+  int max_rounds = 8;          // rounds under a force after the gravity flow (round 0)
+  double chi2_target = 1.5;    // a round is homogeneous at chi^2 per bulk bin <= this
+  int rounds_below = 2;        // consecutive homogeneous rounds that end a point's iteration
+  int half_width = 2;          // bins either side of the derivative's least-squares window
+  // Rounds after the first start from the round before's final state, so
+  // they may run shorter: their total and start strains (NaN: the scene's).
+  double round_total_strain = std::numeric_limits<double>::quiet_NaN();
+  double round_start_strain = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct Sweep {
   std::string name;
   std::string source_file;      // the sweep file as named (source_name for strings)
@@ -48,6 +65,7 @@ struct Sweep {
   int replicas = 1;
   std::vector<SweepPoint> points;  // grid (first axis slowest), then listed points in file order
   std::vector<SweepTask> tasks;    // point-major: tasks[point * replicas + replica]
+  std::optional<IterationSpec> iterate;  // the file's [iterate] table, if it has one
 };
 
 // Throws SceneValidationError (also when a file cannot be read or is not

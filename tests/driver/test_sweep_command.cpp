@@ -16,6 +16,7 @@
 #include <set>
 #include <thread>
 
+#include "same_data.hpp"
 #include "temp_dir.hpp"
 #include "commands.hpp"
 #include "h5/h5_handle.hpp"
@@ -64,59 +65,6 @@ fs::path write_file(const fs::path& p, const std::string& text) {
   return p;
 }
 
-// Every dataset's raw bytes, keyed by path, skipping provenance (wall times,
-// hosts, command lines differ between runs by design).
-void collect(hid_t group, const std::string& prefix, std::map<std::string, std::vector<char>>& out) {
-  for (const auto& link : h5::list_links(group)) {
-    const std::string path = prefix + "/" + link.name;
-    if (link.name == "provenance") continue;
-    if (link.type == H5O_TYPE_GROUP) {
-      h5::Group g = h5::open_group(group, link.name);
-      collect(g, path, out);
-    } else if (link.type == H5O_TYPE_DATASET) {
-      h5::Dataset d = h5::open_dataset(group, link.name);
-      const hid_t type = H5Dget_type(d);
-      const hid_t native = H5Tget_native_type(type, H5T_DIR_DEFAULT);
-      const hid_t space = H5Dget_space(d);
-      const hssize_t n = H5Sget_simple_extent_npoints(space);
-      std::vector<char> bytes;
-      if (H5Tis_variable_str(type) > 0) {
-        bytes.assign(path.begin(), path.end());  // strings: compared through their text below
-        std::vector<char*> strs(n);
-        H5Dread(d, native, H5S_ALL, H5S_ALL, H5P_DEFAULT, strs.data());
-        for (auto* s : strs) bytes.insert(bytes.end(), s, s + std::strlen(s));
-        H5Dvlen_reclaim(native, space, H5P_DEFAULT, strs.data());
-      } else {
-        bytes.resize(static_cast<std::size_t>(n) * H5Tget_size(native));
-        H5Dread(d, native, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
-      }
-      H5Sclose(space);
-      H5Tclose(native);
-      H5Tclose(type);
-      out[path] = std::move(bytes);
-    }
-  }
-}
-
-std::map<std::string, std::vector<char>> data_of(const fs::path& file) {
-  h5::QuietErrors quiet;
-  h5::File f = h5::open_file_read(file.string());
-  std::map<std::string, std::vector<char>> out;
-  h5::Group root = h5::open_group(f, "/");
-  collect(root, "", out);
-  return out;
-}
-
-void expect_same_data(const fs::path& a, const fs::path& b) {
-  const auto da = data_of(a), db = data_of(b);
-  ASSERT_EQ(da.size(), db.size());
-  ASSERT_GT(da.size(), 100u);
-  for (const auto& [path, bytes] : da) {
-    ASSERT_TRUE(db.count(path)) << path;
-    EXPECT_TRUE(bytes == db.at(path)) << path << " differs";
-  }
-}
-
 SweepOptions options(const fs::path& sweep, const fs::path& out, int threads) {
   SweepOptions o;
   o.sweep_path = sweep.string();
@@ -130,7 +78,7 @@ TEST(SweepCommand, SameDataOnOneAndTwoThreadsAndAcrossShards) {
   const auto sweep = write_file(dir.path / "s.toml", tiny_sweep());
   ASSERT_EQ(sweep_command(options(sweep, dir.path / "one.h5", 1)), 0);
   ASSERT_EQ(sweep_command(options(sweep, dir.path / "two.h5", 2)), 0);
-  expect_same_data(dir.path / "one.h5", dir.path / "two.h5");
+  test::expect_same_data(dir.path / "one.h5", dir.path / "two.h5");
 
   // Two shards into one parts directory, then merge.
   for (int i = 0; i < 2; ++i) {
@@ -142,7 +90,7 @@ TEST(SweepCommand, SameDataOnOneAndTwoThreadsAndAcrossShards) {
   }
   EXPECT_FALSE(fs::exists(dir.path / "sharded.h5"));  // shards only leave parts
   ASSERT_EQ(merge_command(sweep.string(), (dir.path / "sharded.h5").string(), "test"), 0);
-  expect_same_data(dir.path / "one.h5", dir.path / "sharded.h5");
+  test::expect_same_data(dir.path / "one.h5", dir.path / "sharded.h5");
 }
 
 TEST(SweepCommand, KilledSweepResumesWithoutRepeatsToTheSameData) {
@@ -190,7 +138,7 @@ TEST(SweepCommand, KilledSweepResumesWithoutRepeatsToTheSameData) {
   ASSERT_EQ(sweep_command(o), 0);
   for (const auto& [name, t] : before)
     EXPECT_EQ(fs::last_write_time(parts / name), t) << name << " was recomputed";
-  expect_same_data(dir.path / "reference.h5", out);
+  test::expect_same_data(dir.path / "reference.h5", out);
 
   // Without --resume an existing parts directory is refused rather than mixed.
   EXPECT_EQ(sweep_command(options(sweep, out, 1)), 2);
@@ -218,7 +166,7 @@ TEST(SweepCommand, TwoMpiRanksGiveTheSameDataAsOneProcess) {
     std::ifstream in(dir.path / "mpi.log");
     return std::string(std::istreambuf_iterator<char>(in), {});
   }();
-  expect_same_data(dir.path / "threads.h5", out);
+  test::expect_same_data(dir.path / "threads.h5", out);
   h5::QuietErrors quiet;
   h5::File f = h5::open_file_read(out.string());
   h5::Group p = h5::open_group(f, "provenance");
