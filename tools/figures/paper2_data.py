@@ -13,8 +13,10 @@ KEY=VALUE conditions on the resolved scene of each point
 Each file is read by the loader of its `rheo2d_format` root attribute (LOADERS
 below): "rheo2d-sweep" (per point the ensemble profiles with their `_stderr`
 and the ensemble summary, docs/results-layout.md, "Results file of a sweep")
-and "rheo2d-run" (one replica: its steady-state profiles, standard errors
-taken as zero, and its summary). Another layout is one more function
+"rheo2d-run" (one replica: its steady-state profiles, standard errors
+taken as zero, and its summary) and "rheo2d-iterate" (the Iterative method:
+per point the last round's ensemble profiles, and the final force profile in
+`force`; docs/results-layout.md, "Results file of an iteration"). Another layout is one more function
 returning Entry objects, registered in LOADERS under its format name.
 """
 import math
@@ -36,6 +38,10 @@ class Entry:
     profiles: dict = field(default_factory=dict)   # field -> (mean, stderr) arrays over bins
     summary: dict = field(default_factory=dict)    # name -> (mean, error)
     replicas: int = 1
+    # rheo2d-iterate: the final force profile, {"y", "F", "F_err", "F_reduced",
+    # "F_reduced_err", "bulk": (first, last)}, and the point's Couette profiles.
+    force: dict = field(default_factory=dict)
+    couette: dict = field(default_factory=dict)
 
     def get(self, key, default=None):
         return self.params.get(key, default)
@@ -98,7 +104,36 @@ def load_run(label, path, f):
                   _summary(s["names"][()], s["mean"][()], s["stderr"][()]), 1)]
 
 
-LOADERS = {"rheo2d-sweep": load_sweep, "rheo2d-run": load_run}
+def _profiles_of(group):
+    return {k: (group[k][()], group[k + "_stderr"][()] if k + "_stderr" in group else np.zeros_like(group[k][()]))
+            for k in group if not k.endswith("_stderr")}
+
+
+def load_iterate(label, path, f):
+    """One entry per point: its last round (the force it converged to) with
+    the final force profile. The summary's restoring_force_big_reduced is the
+    bulk mean of F_b / (m_b g0) with the mean of its errors, and its _sd the
+    spread over the bulk bins, so an IM point sits with the HM's in F*-vs-g*."""
+    entries = []
+    for name in sorted(f["points"]):
+        g = f["points"][name]
+        params = flatten(tomllib.loads(_text(g["scene_toml"][()])))
+        last = sorted(g["rounds"])[-1]
+        fin = g["final"]
+        lo, hi = int(fin.attrs["bulk_first"]), int(fin.attrs["bulk_last"])
+        force = {"y": fin["y"][()], "F": fin["force_big"][()], "F_err": fin["force_big_error"][()],
+                 "F_reduced": fin["force_big_reduced"][()], "F_reduced_err": fin["force_big_reduced_error"][()],
+                 "bulk": (lo, hi)}
+        bulk = force["F_reduced"][lo:hi]
+        summary = {"restoring_force_big_reduced": (float(np.mean(bulk)), float(np.mean(force["F_reduced_err"][lo:hi]))),
+                   "restoring_force_big_reduced_sd": (float(np.std(bulk)), 0.0)}
+        entries.append(Entry(label, f"{path} {name} {last}", params, _profiles_of(g["rounds"][last]["profiles"]),
+                             summary, int(g["rounds"][last].attrs["replicas"]), force,
+                             _profiles_of(g["couette/profiles"])))
+    return entries
+
+
+LOADERS = {"rheo2d-sweep": load_sweep, "rheo2d-run": load_run, "rheo2d-iterate": load_iterate}
 
 
 def _same(a, b):
