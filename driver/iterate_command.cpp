@@ -68,6 +68,10 @@ Scene round_scene(const Scene& base, const IterationSpec& it, int round, const s
   s.restoring.force_big = force;
   if (std::isfinite(it.round_total_strain)) s.sampling.total_strain = it.round_total_strain;
   if (std::isfinite(it.round_start_strain)) s.sampling.start_strain = it.round_start_strain;
+  // A round after the first starts from a flow that is already sheared
+  // everywhere: its averaging waits out the change of force
+  // (round_start_strain), not the start of the flow from rest.
+  s.sampling.start_local_strain = 0.0;
   s.name += " (iterate " + std::to_string(round) + ")";
   return s;
 }
@@ -93,6 +97,7 @@ bool run_round_tasks(const std::vector<RoundTask>& tasks, TaskScheduler& schedul
     if (part_is_done(t.part, t.task, t.point)) continue;
     const fs::path dir = fs::path(t.part).parent_path();
     fs::create_directories(dir);
+    fs::remove(t.part);  // another program's or scene's: never read in its place
     for (const auto& e : fs::directory_iterator(dir))  // left by a killed writer
       if (e.path().filename().string().find(".tmp-") != std::string::npos) fs::remove(e.path());
     todo.push_back(t);
@@ -136,6 +141,7 @@ bool run_round_tasks(const std::vector<RoundTask>& tasks, TaskScheduler& schedul
 
 struct Reduced {
   EnsembleProfiles profiles;
+  std::vector<std::vector<double>> psi_big;  // per replica, in replica order
   int ok = 0;
   std::string failure;  // the first replica that did not complete
   ParticleState state;  // replica 0's final state (counts and masses)
@@ -147,6 +153,7 @@ Reduced reduce_round(const std::vector<RoundTask>& tasks) {
   for (const auto& t : tasks) {
     RunResult r;
     try {
+      if (!part_is_done(t.part, t.task, t.point)) throw std::runtime_error("no finished run of this round's scene");
       r = read_run(t.part);
     } catch (const std::exception& e) {
       if (out.failure.empty()) out.failure = "replica " + std::to_string(t.task.replica) + ": " + e.what();
@@ -163,6 +170,7 @@ Reduced reduce_round(const std::vector<RoundTask>& tasks) {
     ProfileRecord rec;
     for (const auto& f : Profiles::fields()) rec[f.name] = r.profiles.*f.field;
     ens.add(static_cast<std::size_t>(t.task.replica), rec);
+    out.psi_big.push_back(r.profiles.psi_big);
     if (out.ok == 0) out.state = r.final_state;
     ++out.ok;
   }
@@ -187,6 +195,8 @@ void species_of(const ParticleState& s, PointIteration& out) {
 struct PointState {
   PointIteration out;
   std::vector<double> force;  // the force of the round to run next
+  std::vector<std::vector<double>> couette_psi;  // the reference's psi_b per replica
+  BinRange bulk;              // the bulk bins, fixed by round 0 for every round
   int homogeneous_in_a_row = 0;
   bool active = true;
 };
@@ -208,9 +218,22 @@ int iterate_command(const SweepOptions& o) {
   }
   const IterationSpec& it = *sweep.iterate;
   if (o.dry_run) {
-    std::cout << task_table(sweep) << "each point runs these replicas as its Couette reference, its gravity flow and "
-              << "up to " << it.max_rounds << " rounds under a force: at most " << (it.max_rounds + 2)
-              << " times the cost above\n";
+    // The table is the gravity flows'; the references and the rounds add to it.
+    double references = 0, rounds = 0, flows = 0;
+    for (const SweepTask& t : sweep.tasks) {
+      const Scene& base = sweep.points[static_cast<std::size_t>(t.point)].scene;
+      const std::vector<double> zero(static_cast<std::size_t>(profile_bins(base)), 0.0);
+      flows += estimated_particle_steps(base);
+      references += estimated_particle_steps(round_scene(base, it, kCouette, zero));
+      rounds += it.max_rounds * estimated_particle_steps(round_scene(base, it, 1, zero));
+    }
+    std::cout << task_table(sweep) << std::flush;
+    std::printf("the gravity flows above (round 0), %.3g particle-steps; their Couette references %.3g; up to %d "
+                "rounds under a force %.3g (each estimate counts a preparation those rounds do not have); at most "
+                "%.3g in all, about %.3g core-seconds at the reference rate\n",
+                flows, references, it.max_rounds, rounds, flows + references + rounds,
+                (flows + references + rounds) /
+                    reference_particle_steps_per_core_second(sweep.points.front().scene));
     return EXIT_SUCCESS;
   }
   const std::string parts = parts_directory(o.output_path);
@@ -272,6 +295,7 @@ int iterate_command(const SweepOptions& o) {
       const Reduced c = reduce_round(tasks_of(p, kCouette));
       states[p].out.couette = c.profiles;
       states[p].out.couette_replicas = c.ok;
+      states[p].couette_psi = c.psi_big;
       if (!c.failure.empty()) {
         states[p].out.status = "failed: Couette reference, " + c.failure;
         states[p].active = false;
@@ -291,17 +315,26 @@ int iterate_command(const SweepOptions& o) {
         continue;
       }
       PointIteration& out = st.out;
-      if (round == 0) species_of(r.state, out);
       const Scene& scene = sweep.points[p].scene;
       IterationInput in;
       in.y = r.profiles.at("y").first;
-      const double width = in.y.size() > 1 ? in.y[1] - in.y[0] : 2 * in.y[0];
-      const double gap = in.y.back() + 0.5 * width;
-      in.bulk = bins_within(in.y, scene.sampling.wall_margin, gap - scene.sampling.wall_margin);
-      in.psi = r.profiles.at("psi_big").first;
-      in.psi_error = r.profiles.at("psi_big").second;
-      in.psi_ref = out.couette.at("psi_big").first;
-      in.psi_ref_error = out.couette.at("psi_big").second;
+      if (round == 0) {
+        species_of(r.state, out);
+        // The bulk's bins once, from the gravity flow's mean gap: a bin that
+        // left the bulk later would keep a force no round updates.
+        const double width = in.y.size() > 1 ? in.y[1] - in.y[0] : 2 * in.y[0];
+        const double gap = in.y.back() + 0.5 * width;
+        st.bulk = bins_within(in.y, scene.sampling.wall_margin, gap - scene.sampling.wall_margin);
+      }
+      in.bulk = st.bulk;
+      // Replica r against replica r of the reference (the same seed): every
+      // replica of both completed (a failure above ends the point).
+      for (std::size_t k = 0; k < r.psi_big.size() && k < st.couette_psi.size(); ++k) {
+        std::vector<double> d(r.psi_big[k].size());
+        for (std::size_t b = 0; b < d.size() && b < st.couette_psi[k].size(); ++b)
+          d[b] = r.psi_big[k][b] - st.couette_psi[k][b];
+        in.deviation_by_replica.push_back(std::move(d));
+      }
       in.force_big = st.force;
       in.kappa = it.kappa;
       in.n_big = out.n_big;

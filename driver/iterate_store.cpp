@@ -79,6 +79,7 @@ void write_iteration(const std::string& path, const Sweep& sweep, const std::vec
         h5::set_attribute<std::int32_t>(rg, "round", r.round);
         h5::set_attribute<std::int32_t>(rg, "replicas", r.replicas);
         h5::set_attribute(rg, "chi2_per_bin", r.update.chi2_per_bin);
+        h5::set_attribute(rg, "pooled_variance", r.update.pooled_variance);
         write_profiles(rg, r.profiles);
         h5::write_dataset<double>(rg, "force_big", view(r.force_big));
         h5::write_dataset<double>(rg, "deviation", view(r.update.deviation));

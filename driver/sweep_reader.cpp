@@ -140,7 +140,7 @@ class SweepParser {
     check_listed_points();
 
     if (!planned_.empty()) check_points();
-    if (sweep.iterate) check_iterated_points();
+    if (sweep.iterate) check_iterated_points(*sweep.iterate);
     throw_if_errors();
 
     sweep.points = std::move(points_);
@@ -391,7 +391,7 @@ class SweepParser {
   // The Iterative method needs, at every point, a segregating gravity flow
   // of two species between walls under a steady drive, no restoring force
   // of its own (the rounds set it) and replicas for the errors.
-  void check_iterated_points() {
+  void check_iterated_points(const IterationSpec& it) {
     if (replicas_ < 2)
       error(sweep_pos_, "sweep.replicas",
             "[iterate] needs at least 2 replicas: each round's psi_b profile takes its error from their spread");
@@ -411,6 +411,13 @@ class SweepParser {
                                  "restoring.kind = \"none\"");
       if (s.drive.kind != DriveKind::steady)
         refuse("drive.kind", "[iterate] compares steady profiles: drive.kind must be \"steady\"");
+      // The rounds after the first: their own strains, else the scene's.
+      const double start = std::isfinite(it.round_start_strain) ? it.round_start_strain : s.sampling.start_strain;
+      const double total = std::isfinite(it.round_total_strain) ? it.round_total_strain : s.sampling.total_strain;
+      if (!(start < total))
+        refuse("iterate.round_start_strain",
+               "the rounds after the first would average from strain " + toml_float(start) + " but end at " +
+                   toml_float(total) + ": set round_start_strain below round_total_strain");
     }
   }
 

@@ -50,29 +50,42 @@ Slope local_slope(const std::vector<double>& y, const std::vector<double>& v, co
 
 IterationUpdate iterative_update(const IterationInput& in) {
   const std::size_t n = in.y.size();
-  for (const auto* v : {&in.psi, &in.psi_error, &in.psi_ref, &in.psi_ref_error})
-    if (v->size() != n) throw std::invalid_argument("iterative_update: profiles of different lengths");
+  const std::size_t replicas = in.deviation_by_replica.size();
+  if (replicas < 2)
+    throw std::invalid_argument("iterative_update: needs at least 2 replicas (their spread is the error)");
+  for (const auto& d : in.deviation_by_replica)
+    if (d.size() != n) throw std::invalid_argument("iterative_update: profiles of different lengths");
   if (!in.force_big.empty() && in.force_big.size() != n)
     throw std::invalid_argument("iterative_update: the force profile has " + std::to_string(in.force_big.size()) +
                                 " bins, the profiles " + std::to_string(n));
   if (!(in.n_big > 0 && in.n_small > 0)) throw std::invalid_argument("iterative_update: needs both species");
+  if (in.bulk.last > n || in.bulk.size() < 2) throw std::invalid_argument("iterative_update: the bulk needs 2 bins");
   IterationUpdate u;
-  u.deviation.resize(n);
-  u.deviation_error.resize(n);
+  u.deviation.assign(n, 0.0);
+  u.deviation_error.assign(n, 0.0);
+  std::vector<double> variance(n, 0.0);
+  const double count = static_cast<double>(replicas);
   for (std::size_t k = 0; k < n; ++k) {
-    u.deviation[k] = in.psi[k] - in.psi_ref[k];
-    u.deviation_error[k] = std::hypot(in.psi_error[k], in.psi_ref_error[k]);
+    double mean = 0;
+    for (const auto& d : in.deviation_by_replica) mean += d[k];
+    mean /= count;
+    double ss = 0;
+    for (const auto& d : in.deviation_by_replica) ss += (d[k] - mean) * (d[k] - mean);
+    variance[k] = ss / (count - 1);
+    u.deviation[k] = mean;
+    u.deviation_error[k] = std::sqrt(variance[k] / count);
   }
-  double chi2 = 0;
+  double pooled = 0, sum2 = 0;
   for (std::size_t k = in.bulk.first; k < in.bulk.last; ++k) {
-    if (!(u.deviation_error[k] > 0))
-      throw std::invalid_argument("iterative_update: bin " + std::to_string(k) +
-                                  " has no error estimate (one replica, or no samples): the update needs the "
-                                  "ensemble's standard errors");
-    chi2 += (u.deviation[k] / u.deviation_error[k]) * (u.deviation[k] / u.deviation_error[k]);
+    pooled += variance[k];
+    sum2 += u.deviation[k] * u.deviation[k];
     u.max_abs_deviation = std::max(u.max_abs_deviation, std::abs(u.deviation[k]));
   }
-  u.chi2_per_bin = in.bulk.size() ? chi2 / static_cast<double>(in.bulk.size()) : 0.0;
+  pooled /= static_cast<double>(in.bulk.size());
+  if (!(pooled > 0))
+    throw std::invalid_argument("iterative_update: the replicas agree exactly over the bulk: no error estimate");
+  u.pooled_variance = pooled;
+  u.chi2_per_bin = sum2 / (pooled / count) / static_cast<double>(in.bulk.size());
   const Slope s = local_slope(in.y, u.deviation, u.deviation_error, in.bulk, in.half_width);
   u.slope = s.value;
   u.slope_error = s.error;

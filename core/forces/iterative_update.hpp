@@ -17,10 +17,19 @@
 // is sqrt(sum_j c_j^2 sigma_j^2), c_j the line-fit weights. Outside the bulk
 // the update is zero: the force acts over the bulk only.
 //
-// Convergence: chi^2 per bin of psi_b - psi_b^C against its error (the two
-// standard errors in quadrature) over the bulk bins. Within the noise it is
-// about 1 (bins a particle diameter apart are correlated, so the spread of
-// chi^2 is wider than for independent bins).
+// The deviation psi_b - psi_b^C is taken replica by replica: replica r of
+// the iterate against replica r of the reference (the same seed, so the
+// same initial packing: their noise is correlated, and the paired difference
+// cancels what they share). Its mean and standard error per bin come from
+// the replicas' spread.
+//
+// Convergence: chi^2 per bulk bin, sum_k mean_k^2 / (s^2 / n) / n_bins, with
+// s^2 the replicas' variance pooled over the bulk bins ((n - 1) n_bins
+// degrees of freedom, so even two replicas give a usable denominator; a
+// per-bin estimate from two replicas would make each term a t^2 with 1
+// degree of freedom, whose mean is infinite). Under pure noise its mean is 1
+// whatever the variance's profile; its spread is wider than for independent
+// bins, because bins a particle diameter apart share particles.
 #include <cstddef>
 #include <vector>
 
@@ -46,8 +55,9 @@ Slope local_slope(const std::vector<double>& y, const std::vector<double>& v, co
 
 struct IterationInput {
   std::vector<double> y;                        // bin centres, <d>
-  std::vector<double> psi, psi_error;           // psi_b of the iterate and its standard error
-  std::vector<double> psi_ref, psi_ref_error;   // the Couette reference's
+  // psi_b of replica r of the iterate minus that of replica r of the
+  // reference, per bin; at least two replicas.
+  std::vector<std::vector<double>> deviation_by_replica;
   std::vector<double> force_big;                // F_b^m, P <d> (empty: zero)
   BinRange bulk;
   double kappa = 0.2;
@@ -56,17 +66,21 @@ struct IterationInput {
 };
 
 struct IterationUpdate {
-  std::vector<double> deviation, deviation_error;  // psi - psi_ref and its error
+  std::vector<double> deviation, deviation_error;  // mean of psi - psi_ref over the replicas, its standard error
   std::vector<double> slope, slope_error;          // d/dy of the deviation (bulk bins)
   std::vector<double> force_big, force_small;      // F^{m+1}
   std::vector<double> force_step;                  // dF_b
-  std::vector<double> force_step_error;            // kappa N / N_b * slope error: the update's own noise
-  double chi2_per_bin = 0;                         // over the bulk bins
+  // kappa N / N_b * slope error: one update's own noise, a lower bound on
+  // the force's error (the loop's feedback lets F^m fluctuate more).
+  std::vector<double> force_step_error;
+  double chi2_per_bin = 0;                         // over the bulk bins, pooled variance
+  double pooled_variance = 0;                      // s^2 of one replica's deviation, bulk mean
   double max_abs_deviation = 0;                    // over the bulk bins
 };
 
-// Throws std::invalid_argument for profiles of different lengths, a
-// non-positive error in the bulk, or counts that are not positive.
+// Throws std::invalid_argument for fewer than two replicas, profiles of
+// different lengths, no spread at all over the bulk, or counts that are not
+// positive.
 IterationUpdate iterative_update(const IterationInput& in);
 
 }  // namespace rheo2d

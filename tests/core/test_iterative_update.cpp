@@ -2,7 +2,8 @@
 // synthetic profiles: the derivative recovers a known slope from noisy data
 // within its stated error (and its stated error is the real scatter), is
 // exact for lines and symmetric-window parabolas; the update is the formula,
-// balanced pointwise, zero outside the bulk; chi^2 of pure noise is ~1.
+// balanced pointwise, zero outside the bulk; chi^2 of pure noise is ~1 per
+// bin with errors from two replicas' spread as from eight's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -94,61 +95,78 @@ TEST(IterativeUpdate, UpdateIsTheFormulaBalancedPointwiseAndZeroOutsideTheBulk) 
   in.n_small = 1150;
   in.half_width = 2;
   const double slope = 0.006;  // big discs enriched upwards
+  // Two replicas: the same linear deviation, +-0.01 about it.
+  in.deviation_by_replica.assign(2, std::vector<double>(n));
   for (int k = 0; k < n; ++k) {
-    in.psi_ref.push_back(0.65 - (k < 2 || k >= 22 ? 0.1 : 0.0));  // a wall dip in both
-    in.psi.push_back(in.psi_ref.back() + slope * (in.y[k] - 12.0));
-    in.psi_error.push_back(0.01);
-    in.psi_ref_error.push_back(0.01);
+    in.deviation_by_replica[0][k] = slope * (in.y[k] - 12.0) + 0.01;
+    in.deviation_by_replica[1][k] = slope * (in.y[k] - 12.0) - 0.01;
     in.force_big.push_back(-0.05);
   }
   const IterationUpdate u = iterative_update(in);
   const double gain = 0.2 * 1750.0 / 600.0;
   for (int k = 0; k < n; ++k) {
     const bool bulk = k >= 2 && k < 22;
+    EXPECT_NEAR(u.deviation[k], slope * (in.y[k] - 12.0), 1e-15);
+    EXPECT_NEAR(u.deviation_error[k], 0.01, 1e-15);  // sd sqrt(2) 0.01 over sqrt(2)
     EXPECT_NEAR(u.force_step[k], bulk ? -gain * slope : 0.0, 1e-14) << k;
     EXPECT_LT(u.force_big[k], bulk ? -0.05 : -0.05 + 1e-15);  // pushed further down
     EXPECT_NEAR(u.force_big[k], -0.05 + u.force_step[k], 1e-15);
     EXPECT_NEAR(600 * u.force_big[k] + 1150 * u.force_small[k], 0.0, 1e-12);
-    EXPECT_NEAR(u.deviation_error[k], 0.01 * std::sqrt(2.0), 1e-15);
   }
-  // chi^2 of the deviation against its error, over the bulk bins only.
+  // chi^2 over the bulk bins with the pooled variance 2e-4 (each replica
+  // 0.01 off the mean: s^2 = 2 * 0.01^2 / 1), over n = 2.
   double chi2 = 0;
-  for (int k = 2; k < 22; ++k) chi2 += std::pow(slope * (in.y[k] - 12.0) / (0.01 * std::sqrt(2.0)), 2);
-  EXPECT_NEAR(u.chi2_per_bin, chi2 / 20, 1e-12);
+  for (int k = 2; k < 22; ++k) chi2 += std::pow(slope * (in.y[k] - 12.0), 2) / (2e-4 / 2);
+  EXPECT_NEAR(u.pooled_variance, 2e-4, 1e-18);
+  EXPECT_NEAR(u.chi2_per_bin, chi2 / 20, 1e-10);
   EXPECT_NEAR(u.max_abs_deviation, slope * 9.5, 1e-14);
 
-  // Mismatched grids and missing errors are refused.
+  // Mismatched grids, one replica and no spread are refused.
   IterationInput bad = in;
   bad.force_big.pop_back();
   EXPECT_THROW(iterative_update(bad), std::invalid_argument);
   bad = in;
-  bad.psi_error[5] = 0.0;
-  bad.psi_ref_error[5] = 0.0;
+  bad.deviation_by_replica.pop_back();
+  EXPECT_THROW(iterative_update(bad), std::invalid_argument);
+  bad = in;
+  bad.deviation_by_replica[1] = bad.deviation_by_replica[0];
   EXPECT_THROW(iterative_update(bad), std::invalid_argument);
 }
 
-TEST(IterativeUpdate, ChiSquareOfPureNoiseIsAboutOnePerBin) {
+// Pure noise of a variance that changes across the bins, from n replicas:
+// chi^2 per bin has mean 1 (to its pooled-variance bias, 1 + 2/dof) for two
+// replicas as for eight; a systematic deviation of one standard error per
+// bin doubles it. A per-bin variance from two replicas would give a mean of
+// ~10 here (t^2 with one degree of freedom).
+TEST(IterativeUpdate, ChiSquareOfPureNoiseIsAboutOnePerBinForTwoReplicasAsForEight) {
   RandomStream rng(17);
-  IterationInput in;
   const int n = 40;
-  in.y = centres(n);
-  in.bulk = {0, static_cast<std::size_t>(n)};
-  in.n_big = in.n_small = 1;
-  double mean = 0;
-  const int draws = 400;
-  for (int d = 0; d < draws; ++d) {
-    in.psi.assign(n, 0);
-    in.psi_ref.assign(n, 0);
-    in.psi_error.assign(n, 0.02);
-    in.psi_ref_error.assign(n, 0.01);
-    for (int k = 0; k < n; ++k) {
-      in.psi[k] = 0.6 + 0.02 * gaussian(rng);
-      in.psi_ref[k] = 0.6 + 0.01 * gaussian(rng);
+  for (int replicas : {2, 8}) {
+    for (double shift : {0.0, 1.0}) {
+      IterationInput in;
+      in.y = centres(n);
+      in.bulk = {0, static_cast<std::size_t>(n)};
+      in.n_big = in.n_small = 1;
+      double mean = 0;
+      const int draws = 400;
+      for (int d = 0; d < draws; ++d) {
+        in.deviation_by_replica.assign(replicas, std::vector<double>(n));
+        for (int k = 0; k < n; ++k) {
+          const double sigma = 0.01 + 0.03 * k / n;  // per replica
+          for (int r = 0; r < replicas; ++r)
+            in.deviation_by_replica[r][k] = shift * sigma / std::sqrt(replicas) + sigma * gaussian(rng);
+        }
+        mean += iterative_update(in).chi2_per_bin / draws;
+      }
+      const double dof = (replicas - 1.0) * n;
+      // Null: the mean of chi^2/40 over 400 draws, 1 + 2/dof, spread about
+      // +-0.011 (times ~1.3 for the estimated denominator).
+      const double expected = (shift == 0.0 ? 1.0 : 2.0) * (1.0 + 2.0 / dof);
+      EXPECT_NEAR(mean, expected, shift == 0.0 ? 0.05 : 0.12) << replicas << " replicas, shift " << shift;
+      // One standard error off in every bin (a heterogeneous one: the mean
+      // of sigma_k^2 over the pooled variance is ~1): about 2.
     }
-    mean += iterative_update(in).chi2_per_bin / draws;
   }
-  // Mean of chi^2/40 over 400 draws: 1 +- sqrt(2/40/400) = 1 +- 0.011.
-  EXPECT_NEAR(mean, 1.0, 0.045);
 }
 
 }  // namespace

@@ -12,12 +12,15 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <thread>
 
 #include "commands.hpp"
 #include "forces/iterative_update.hpp"
 #include "h5/h5_handle.hpp"
 #include "iterate_store.hpp"
+#include "run_store.hpp"
+#include "scene_reader.hpp"
 #include "same_data.hpp"
 #include "sweep_store.hpp"
 #include "temp_dir.hpp"
@@ -92,12 +95,17 @@ TEST(IterateCommand, EveryRoundRunsUnderTheForceTheRoundBeforeComputed) {
   ASSERT_GT(n_big, 0);
   ASSERT_GT(n_small, 0);
   EXPECT_EQ(n_big + n_small, 160);
-  const auto couette = h5::read_dataset<double>(pt, "couette/profiles/psi_big");
-  const auto couette_err = h5::read_dataset<double>(pt, "couette/profiles/psi_big_stderr");
   const int first = h5::read_attribute<std::int32_t>(fin, "bulk_first"), last = h5::read_attribute<std::int32_t>(fin, "bulk_last");
   ASSERT_LT(first + 2, last);
+  const std::string parts = parts_directory(out.string());
+  auto replica_psi = [&](const std::string& round, int replica) {
+    char part[32];
+    std::snprintf(part, sizeof part, "/task-%06d.h5", replica);
+    return read_run(parts + "/" + round + part).profiles.psi_big;
+  };
+  const std::vector<double> couette0 = replica_psi("couette", 0), couette1 = replica_psi("couette", 1);
 
-  std::vector<double> expected_force(couette.size(), 0.0);
+  std::vector<double> expected_force(couette0.size(), 0.0);
   for (int m = 0; m <= 2; ++m) {
     char name[32];
     std::snprintf(name, sizeof name, "rounds/r%03d", m);
@@ -107,15 +115,20 @@ TEST(IterateCommand, EveryRoundRunsUnderTheForceTheRoundBeforeComputed) {
     const auto force = h5::read_dataset<double>(r, "force_big");
     ASSERT_EQ(force.size(), expected_force.size());
     for (std::size_t k = 0; k < force.size(); ++k) EXPECT_EQ(force[k], expected_force[k]) << "round " << m << " bin " << k;
-    // The next force from this round's stored profiles, by the update's formula.
+    // The next force from this round's replica runs as saved (each replica
+    // against the same replica of the reference), by the update's formula.
+    char round[32];
+    std::snprintf(round, sizeof round, "round-%03d", m);
+    const std::vector<double> psi0 = replica_psi(round, 0), psi1 = replica_psi(round, 1);
     const auto y = h5::read_dataset<double>(r, "profiles/y");
-    const auto psi = h5::read_dataset<double>(r, "profiles/psi_big");
-    const auto psi_err = h5::read_dataset<double>(r, "profiles/psi_big_stderr");
-    std::vector<double> dev(psi.size()), err(psi.size());
-    for (std::size_t k = 0; k < psi.size(); ++k) {
-      dev[k] = psi[k] - couette[k];
-      err[k] = std::hypot(psi_err[k], couette_err[k]);
+    std::vector<double> dev(y.size()), err(y.size());
+    for (std::size_t k = 0; k < y.size(); ++k) {
+      const double d0 = psi0[k] - couette0[k], d1 = psi1[k] - couette1[k];
+      dev[k] = 0.5 * (d0 + d1);
+      err[k] = 0.5 * std::abs(d0 - d1);  // sd / sqrt(2) of two values
     }
+    const auto stored = h5::read_dataset<double>(r, "deviation");
+    for (std::size_t k = 0; k < y.size(); ++k) EXPECT_NEAR(stored[k], dev[k], 1e-15) << "round " << m << " bin " << k;
     const Slope s = local_slope(y, dev, err, {static_cast<std::size_t>(first), static_cast<std::size_t>(last)}, 2);
     const auto next = h5::read_dataset<double>(r, "next_force_big");
     for (std::size_t k = 0; k < next.size(); ++k) {
@@ -144,11 +157,45 @@ TEST(IterateCommand, EveryRoundRunsUnderTheForceTheRoundBeforeComputed) {
     }
     expected_force = next;
   }
+  // What the replicas of round 1 ran: the profile scene with that force,
+  // started from a state (no preparation), and the force acted.
+  for (const char* part : {"task-000000.h5", "task-000001.h5"}) {
+    const RunResult run = read_run(parts + "/round-001/" + part);
+    const Scene ran = read_scene_string(run.provenance.scene_toml);
+    EXPECT_EQ(ran.restoring.kind, RestoringKind::profile);
+    EXPECT_EQ(ran.restoring.force_big, h5::read_dataset<double>(pt, "rounds/r001/force_big"));
+    EXPECT_EQ(ran.sampling.total_strain, 0.8);
+    EXPECT_EQ(ran.gravity.kind, GravityKind::constant);
+    ASSERT_FALSE(run.samples.empty());
+    EXPECT_TRUE(std::isfinite(run.samples.back().restoring_force_big));
+    EXPECT_NE(run.samples.back().restoring_force_big, 0.0);
+  }
+  const RunResult reference = read_run(parts + "/couette/task-000000.h5");
+  EXPECT_EQ(read_scene_string(reference.provenance.scene_toml).gravity.kind, GravityKind::none);
+
   // Gravity pushes big discs up: the first update pushes them down in the bulk.
   const auto first_force = h5::read_dataset<double>(pt, "rounds/r001/force_big");
   double mean = 0;
   for (int k = first; k < last; ++k) mean += first_force[static_cast<std::size_t>(k)] / (last - first);
   EXPECT_LT(mean, 0.0);
+}
+
+TEST(IterateCommand, ConvergenceCountsOnlyRoundsUnderAForce) {
+  // Every round is "homogeneous" at this target: round 0 (the gravity flow)
+  // must not count, so two in a row end the point after round 2, not 1.
+  test::TempDir dir("rheo2d-iterate");
+  std::string text = tiny_iteration();
+  text.replace(text.find("chi2_target = 1e-9"), 18, "chi2_target = 1e9");
+  text.replace(text.find("max_rounds = 2"), 14, "max_rounds = 5");
+  const auto file = dir.write("im.toml", text);
+  const fs::path out = dir.path / "im.h5";
+  ASSERT_EQ(iterate_command(options(file, out, 2)), 0);
+  h5::QuietErrors quiet;
+  h5::File f = h5::open_file_read(out.string());
+  h5::Group pt = h5::open_group(f, "points/p0000");
+  EXPECT_EQ(h5::read_attribute<std::int32_t>(pt, "converged"), 1);
+  EXPECT_EQ(h5::read_string_attribute(pt, "status"), "converged after 2 rounds");
+  EXPECT_EQ(h5::read_dataset<double>(pt, "convergence/round").size(), 3u);
 }
 
 TEST(IterateCommand, KilledInTheMiddleOfARoundResumesToTheSameData) {
@@ -178,12 +225,19 @@ TEST(IterateCommand, KilledInTheMiddleOfARoundResumesToTheSameData) {
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
   ASSERT_FALSE(fs::exists(out));
-  const auto kept = fs::last_write_time(parts / "round-000" / "task-000001.h5");
+  // What was saved at the kill: it must not be rewritten; what was not, is run.
+  std::map<std::string, fs::file_time_type> before;
+  for (const char* round : {"couette", "round-000", "round-001"})
+    for (const char* part : {"task-000000.h5", "task-000001.h5"})
+      if (fs::exists(parts / round / part))
+        before[std::string(round) + "/" + part] = fs::last_write_time(parts / round / part);
+  ASSERT_LT(before.size(), 6u) << "the kill came after round 1";
+  ASSERT_FALSE(fs::exists(parts / "round-002"));
 
   SweepOptions o = options(file, out, 2);
   o.resume = true;
   ASSERT_EQ(iterate_command(o), 0);
-  EXPECT_EQ(fs::last_write_time(parts / "round-000" / "task-000001.h5"), kept) << "a finished run was recomputed";
+  for (const auto& [name, t] : before) EXPECT_EQ(fs::last_write_time(parts / name), t) << name << " was recomputed";
   test::expect_same_data(dir.path / "reference.h5", out, 30);
   // Without --resume the parts are refused rather than mixed.
   EXPECT_EQ(iterate_command(options(file, out, 1)), 2);
@@ -195,6 +249,17 @@ TEST(IterateCommand, BadFilesAreRefusedBeforeAnythingRuns) {
   // One replica gives no error bars; a Couette scene has nothing to segregate.
   for (const std::string& text :
        {tiny_iteration("", 1), tiny_iteration("kapa = 0.3\n"), tiny_iteration("rounds_below = 0\n"),
+        [] {  // the rounds would end (0.25) before they average (the scene's start, 0.3)
+          std::string t = tiny_iteration();
+          t.replace(t.find("round_start_strain = 0.2\n"), 25, "");
+          t.replace(t.find("round_total_strain = 0.8"), 24, "round_total_strain = 0.25");
+          return t;
+        }(),
+        [] {  // the iteration sets the force itself
+          std::string t = tiny_iteration();
+          t.replace(t.find("[scene.preparation]"), 19, "[scene.restoring]\nkind = \"harmonic\"\n[scene.preparation]");
+          return t;
+        }(),
         [] {
           std::string t = tiny_iteration();
           t.replace(t.find("kind = \"constant\""), 17, "kind = \"none\"");

@@ -39,9 +39,12 @@ class Entry:
     summary: dict = field(default_factory=dict)    # name -> (mean, error)
     replicas: int = 1
     # rheo2d-iterate: the final force profile, {"y", "F", "F_err", "F_reduced",
-    # "F_reduced_err", "bulk": (first, last)}, and the point's Couette profiles.
+    # "F_reduced_err", "bulk": (first, last)}, the point's Couette profiles and
+    # the last round's psi_b - psi_b^C as the iteration paired it (replica by
+    # replica), {"y", "mean", "err"}.
     force: dict = field(default_factory=dict)
     couette: dict = field(default_factory=dict)
+    deviation: dict = field(default_factory=dict)
 
     def get(self, key, default=None):
         return self.params.get(key, default)
@@ -111,12 +114,20 @@ def _profiles_of(group):
 
 def load_iterate(label, path, f):
     """One entry per point: its last round (the force it converged to) with
-    the final force profile. The summary's restoring_force_big_reduced is the
-    bulk mean of F_b / (m_b g0) with the mean of its errors, and its _sd the
-    spread over the bulk bins, so an IM point sits with the HM's in F*-vs-g*."""
+    the final force profile; a point without a finished round is skipped and
+    an unconverged one reported (stderr). The summary's
+    restoring_force_big_reduced is the bulk mean of F_b / (m_b g0) with the
+    mean of its errors, and its _sd the spread over the bulk bins (the HM's is
+    a spread over time), so an IM point sits with the HM's in F*-vs-g*."""
     entries = []
     for name in sorted(f["points"]):
         g = f["points"][name]
+        status = _text(g.attrs.get("status", ""))
+        if not len(g["rounds"]):
+            print(f"{path} {name}: skipped, no round finished ({status})", file=sys.stderr)
+            continue
+        if not int(g.attrs.get("converged", 0)):
+            print(f"{path} {name}: {status}", file=sys.stderr)
         params = flatten(tomllib.loads(_text(g["scene_toml"][()])))
         last = sorted(g["rounds"])[-1]
         fin = g["final"]
@@ -127,9 +138,11 @@ def load_iterate(label, path, f):
         bulk = force["F_reduced"][lo:hi]
         summary = {"restoring_force_big_reduced": (float(np.mean(bulk)), float(np.mean(force["F_reduced_err"][lo:hi]))),
                    "restoring_force_big_reduced_sd": (float(np.std(bulk)), 0.0)}
-        entries.append(Entry(label, f"{path} {name} {last}", params, _profiles_of(g["rounds"][last]["profiles"]),
-                             summary, int(g["rounds"][last].attrs["replicas"]), force,
-                             _profiles_of(g["couette/profiles"])))
+        r = g["rounds"][last]
+        deviation = {"y": r["profiles/y"][()], "mean": r["deviation"][()], "err": r["deviation_error"][()]}
+        entries.append(Entry(label, f"{path} {name} {last}", params, _profiles_of(r["profiles"]),
+                             summary, int(r.attrs["replicas"]), force, _profiles_of(g["couette/profiles"]),
+                             deviation))
     return entries
 
 
@@ -180,6 +193,27 @@ def load_input(spec):
     if not kept:
         sys.exit(f"input '{label}': no point of {path} matches '{sel}'")
     return kept
+
+
+def deviation_from(entry, y_ref, psi_ref, err_ref):
+    """(y, psi_b - psi_b^C, error) of an entry against a reference profile.
+
+    An iteration entry gives its own, paired replica by replica. Otherwise the
+    two are compared bin by bin when they have the same bins (the bins are
+    fractions of each run's own gap, so the wall layers line up), and
+    interpolated by height only when the grids differ."""
+    if entry.deviation:
+        d = entry.deviation
+        return d["y"], d["mean"], np.nan_to_num(d["err"])
+    y = entry.profiles["y"][0]
+    psi, err = entry.profiles["psi_big"]
+    if len(y_ref) == len(y):
+        ref, ref_err = np.asarray(psi_ref), np.asarray(err_ref)
+    else:
+        ref = np.interp(y, y_ref, psi_ref, left=np.nan, right=np.nan)
+        ref_err = np.interp(y, y_ref, err_ref, left=np.nan, right=np.nan)
+    ok = np.isfinite(ref) & np.isfinite(psi)
+    return y[ok], (psi - ref)[ok], np.hypot(np.nan_to_num(err), np.nan_to_num(ref_err))[ok]
 
 
 def gravity_of(entry):

@@ -4,7 +4,8 @@
 Two panels for one particle friction mu_p:
   (a) psi_b(y) - psi_b^C(y) of every input against the Couette reference of
       the same mu_p (an iteration file's own reference when no --couette input
-      is given; errors of the two in quadrature), bands +-1 stderr;
+      is given; bin by bin, errors of the two in quadrature; an iteration
+      input's own deviation, paired replica by replica), bands +-1 stderr;
   (b) the restoring force on a big disc F+_res,b(y) = F_b(y) / (m_b |g|_max):
       an Iterative-method input's final force profile with its error band
       (the replicas' spread through the update and the last round's change),
@@ -64,7 +65,8 @@ def main(argv=None):
         ref = [e for e in groups if e.label == a.couette]
         if not ref:
             sys.exit(f"no input labelled '{a.couette}'; labels: {[e.label for e in groups]}")
-        yc, psic, epsic = ref[0].profile("psi_big")
+        yc = ref[0].profiles["y"][0]
+        psic, epsic = ref[0].profiles["psi_big"]
     else:
         own = [e for e in groups if e.couette]
         if not own:
@@ -85,11 +87,9 @@ def main(argv=None):
     g_max = None
     for k, e in enumerate(runs):
         colour = f"C{k}"
-        y, psi, epsi = e.profile("psi_big")
-        ref = np.interp(y, yc, psic, left=np.nan, right=np.nan)
-        ref_err = np.interp(y, yc, epsic, left=np.nan, right=np.nan)
-        ok = np.isfinite(ref)
-        band(a_dpsi, y[ok], (psi - ref)[ok], np.hypot(epsi, ref_err)[ok], color=colour, lw=1.2, label=e.label)
+        yd, dev, err = pd.deviation_from(e, yc, psic, epsic)
+        band(a_dpsi, yd, dev, err, color=colour, lw=1.2, label=e.label)
+        y = e.profiles["y"][0]
         g_max = pd.gravity_of(e)
 
         # (b) the force each kind of run applied

@@ -3,8 +3,10 @@
 
 Four panels for one particle friction mu_p:
   (a) phi_tot(y), (b) psi_b(y), (c) psi_b(y) - psi_b^C(y), the departure from
-  the Couette reference of the same mu_p (interpolated onto the run's bins;
-  the two ensemble standard errors added in quadrature), and (d) the reduced
+  the Couette reference of the same mu_p (bin by bin: the bins are fractions
+  of each run's own gap, so the wall layers line up; interpolated only when
+  the grids differ; the two ensemble standard errors added in quadrature; an
+  iteration input's own deviation, paired replica by replica), and (d) the reduced
   restoring force on a big disc F*_res,b = F_b / (m_b |g|) against g* (linear
   gravity: F+_res,b = F_b / (m_b |g|_max) against g*_max): the
   time mean over the sampling window with its standard deviation
@@ -93,11 +95,10 @@ def main(argv=None):
             _, psi, epsi = e.profile("psi_big")
             band(a_phi, y, phi, ephi, color=colour[g], ls=ls, lw=1.2, label=name)
             band(a_psi, y, psi, epsi, color=colour[g], ls=ls, lw=1.2, label=name)
-            ref_psi = np.interp(y, yc, psic, left=np.nan, right=np.nan)
-            ref_err = np.interp(y, yc, epsic, left=np.nan, right=np.nan)
-            ok = np.isfinite(ref_psi)
-            band(a_dpsi, y[ok], (psi - ref_psi)[ok], np.hypot(epsi, ref_err)[ok],
-                 color=colour[g], ls=ls, lw=1.2, label=name)
+            yc_all = couette.profiles["y"][0]
+            psic_all, epsic_all = couette.profiles["psi_big"]
+            yd, dev, err = pd.deviation_from(e, yc_all, psic_all, epsic_all)
+            band(a_dpsi, yd, dev, err, color=colour[g], ls=ls, lw=1.2, label=name)
 
     # (d): F*_res,b against g*, mean +- sd over the window
     drew = False
