@@ -408,7 +408,7 @@ int iterate_command(const SweepOptions& o) {
     results.push_back(std::move(st.out));
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  IterateProvenance prov{o.command_line, started, utc_now(), host_name(), o.threads, wall};
+  const SweepProvenance prov{o.command_line, started, utc_now(), host_name(), o.threads, 1, wall};
   try {
     write_iteration(o.output_path, sweep, results, prov);
   } catch (const std::exception& e) {

@@ -7,7 +7,7 @@
 
 #include "h5/h5_handle.hpp"
 #include "run_store.hpp"
-#include "version.hpp"
+#include "sweep_store.hpp"
 
 namespace rheo2d {
 
@@ -27,27 +27,12 @@ void write_profiles(hid_t loc, const EnsembleProfiles& profiles) {
 }  // namespace
 
 void write_iteration(const std::string& path, const Sweep& sweep, const std::vector<PointIteration>& points,
-                     const IterateProvenance& prov) {
+                     const SweepProvenance& prov) {
   const IterationSpec& it = *sweep.iterate;
   write_file_atomically(path, [&](hid_t file) {
     h5::set_attribute(file, "rheo2d_format", kIterateFormat);
     h5::set_attribute<std::int32_t>(file, "rheo2d_format_version", kIterateFormatVersion);
-    {
-      h5::Group p = h5::create_group(file, "provenance");
-      h5::set_attribute(p, "program_version", build::version);
-      h5::set_attribute(p, "git_commit", build::git_commit);
-      h5::set_attribute(p, "host", prov.host);
-      h5::set_attribute(p, "command_line", prov.command_line);
-      h5::set_attribute(p, "started_utc", prov.started_utc);
-      h5::set_attribute(p, "finished_utc", prov.finished_utc);
-      h5::set_attribute<std::int32_t>(p, "threads", prov.threads);
-      h5::set_attribute(p, "wall_time_s", prov.wall_time_s);
-      h5::set_attribute(p, "sweep_file", sweep.source_file);
-      h5::set_attribute(p, "name", sweep.name);
-      h5::set_attribute<std::uint64_t>(p, "seed", sweep.seed);
-      h5::set_attribute<std::int32_t>(p, "replicas", sweep.replicas);
-      h5::write_string_dataset(p, "sweep_toml", sweep.sweep_toml);
-    }
+    write_sweep_provenance(file, sweep, prov);
     {
       h5::Group g = h5::create_group(file, "iterate");
       h5::set_attribute(g, "kappa", it.kappa);

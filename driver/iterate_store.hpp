@@ -11,6 +11,7 @@
 
 #include "forces/iterative_update.hpp"
 #include "sweep_reader.hpp"
+#include "sweep_store.hpp"
 
 namespace rheo2d {
 
@@ -46,14 +47,8 @@ struct PointIteration {
   int bulk_first = 0, bulk_last = 0;
 };
 
-struct IterateProvenance {
-  std::string command_line, started_utc, finished_utc, host;
-  int threads = 1;
-  double wall_time_s = 0;
-};
-
 // Written atomically (write_file_atomically). Throws std::runtime_error.
 void write_iteration(const std::string& path, const Sweep& sweep, const std::vector<PointIteration>& points,
-                     const IterateProvenance& provenance);
+                     const SweepProvenance& provenance);
 
 }  // namespace rheo2d

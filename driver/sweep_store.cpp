@@ -66,6 +66,24 @@ void prepare_parts_directory(const std::string& parts_dir, const Sweep& sweep, b
   fs::rename(tmp, copy);
 }
 
+void write_sweep_provenance(hid_t file, const Sweep& sweep, const SweepProvenance& prov) {
+  h5::Group p = h5::create_group(file, "provenance");
+  h5::set_attribute(p, "program_version", build::version);
+  h5::set_attribute(p, "git_commit", build::git_commit);
+  h5::set_attribute(p, "host", prov.host);
+  h5::set_attribute(p, "command_line", prov.command_line);
+  h5::set_attribute(p, "started_utc", prov.started_utc);
+  h5::set_attribute(p, "finished_utc", prov.finished_utc);
+  h5::set_attribute<std::int32_t>(p, "threads", prov.threads);
+  h5::set_attribute<std::int32_t>(p, "processes", prov.processes);
+  h5::set_attribute(p, "wall_time_s", prov.wall_time_s);
+  h5::set_attribute(p, "sweep_file", sweep.source_file);
+  h5::set_attribute(p, "name", sweep.name);
+  h5::set_attribute<std::uint64_t>(p, "seed", sweep.seed);
+  h5::set_attribute<std::int32_t>(p, "replicas", sweep.replicas);
+  h5::write_string_dataset(p, "sweep_toml", sweep.sweep_toml);
+}
+
 namespace {
 
 std::span<const double> view(const std::vector<double>& v) { return {v.data(), v.size()}; }
@@ -207,23 +225,7 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
   write_file_atomically(output, [&](hid_t file) {
     h5::set_attribute(file, "rheo2d_format", kSweepFormat);
     h5::set_attribute<std::int32_t>(file, "rheo2d_format_version", kSweepFormatVersion);
-    {
-      h5::Group p = h5::create_group(file, "provenance");
-      h5::set_attribute(p, "program_version", build::version);
-      h5::set_attribute(p, "git_commit", build::git_commit);
-      h5::set_attribute(p, "host", prov.host);
-      h5::set_attribute(p, "command_line", prov.command_line);
-      h5::set_attribute(p, "started_utc", prov.started_utc);
-      h5::set_attribute(p, "finished_utc", prov.finished_utc);
-      h5::set_attribute<std::int32_t>(p, "threads", prov.threads);
-      h5::set_attribute<std::int32_t>(p, "processes", prov.processes);
-      h5::set_attribute(p, "wall_time_s", prov.wall_time_s);
-      h5::set_attribute(p, "sweep_file", sweep.source_file);
-      h5::set_attribute(p, "name", sweep.name);
-      h5::set_attribute<std::uint64_t>(p, "seed", sweep.seed);
-      h5::set_attribute<std::int32_t>(p, "replicas", sweep.replicas);
-      h5::write_string_dataset(p, "sweep_toml", sweep.sweep_toml);
-    }
+    write_sweep_provenance(file, sweep, prov);
 
     // Summary table: one row per point.
     std::vector<std::string> param_keys;

@@ -6,6 +6,8 @@
 // never run again, and assembly reads parts in task order, so an interrupted
 // and resumed sweep gives the same data as an uninterrupted one. The layout
 // is documented in docs/results-layout.md ("Sweep files").
+#include <hdf5.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -38,6 +40,10 @@ struct SweepProvenance {
   int threads = 1, processes = 1;
   double wall_time_s = 0;
 };
+
+// The /provenance group of a file made from a sweep file (a sweep's or an
+// iteration's results): program, host, times, the sweep file and its text.
+void write_sweep_provenance(hid_t file, const Sweep& sweep, const SweepProvenance& provenance);
 
 // Reads every part (all must be done, else std::runtime_error listing the
 // missing tasks), reduces each point's replicas (failed ones excluded and
