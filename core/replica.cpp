@@ -110,12 +110,15 @@ void Replica::shear_to(double target, const std::function<void(const Sample&)>& 
   const SamplingSpec& spec = m.scene.sampling;
   auto take_sample = [&] {
     const Sample s = m.measure(m.snapshot());
-    if (spec.start_local_strain > 0) m.local_strain.add(m.snapshot(), m.clock.time - m.last_sample_time);
+    if (m.tracks_local_strain) m.local_strain.add(m.snapshot(), m.clock.time - m.last_sample_time);
     m.last_sample_time = m.clock.time;
+    const double slowest = m.tracks_local_strain ? m.local_strain.slowest_bulk(m.walls, spec.wall_margin)
+                                                 : std::numeric_limits<double>::quiet_NaN();
     if (std::isnan(m.sampling_start) && m.clock.strain >= spec.start_strain - 1e-12 &&
-        (spec.start_local_strain <= 0 ||
-         m.local_strain.slowest_bulk(m.walls, spec.wall_margin) >= spec.start_local_strain))
+        (spec.start_local_strain <= 0 || slowest >= spec.start_local_strain)) {
       m.sampling_start = m.clock.strain;
+      m.sampling_start_local_strain = slowest;
+    }
     if (!std::isnan(m.sampling_start)) m.profiles.add(m.snapshot());
     if (on_sample) on_sample(s);
   };
@@ -199,6 +202,7 @@ const Scene& Replica::scene() const { return impl_->scene; }
 double Replica::time_step() const { return impl_->dt; }
 double Replica::strain() const { return impl_->clock.strain; }
 double Replica::sampling_start() const { return impl_->sampling_start; }
+double Replica::sampling_start_local_strain() const { return impl_->sampling_start_local_strain; }
 double Replica::slowest_local_strain() const {
   return impl_->local_strain.slowest_bulk(impl_->walls, impl_->scene.sampling.wall_margin);
 }

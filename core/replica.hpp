@@ -85,6 +85,9 @@ class Replica {
   // The accumulated strain of the first sample in the profiles (the start of
   // the steady-state window); NaN while averaging has not started.
   double sampling_start() const;
+  // The local strain at the slowest-sheared bulk height when averaging began
+  // (tracked under every steady drive between walls); NaN before, or else.
+  double sampling_start_local_strain() const;
   // With sampling.start_local_strain > 0: the local strain |int d<vx>/dy dt|
   // per profile bin since the start of shear (zeros otherwise).
   std::vector<double> local_strain() const;

@@ -197,6 +197,16 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
           "): the run has no profiles and no steady-state means; summary steady_window_missing = 1");
     } else {
       result.summary["sampling_start_strain"] = {start, 0.0};
+      const double local = replica.sampling_start_local_strain();
+      if (std::isfinite(local)) {
+        result.summary["sampling_start_local_strain"] = {local, 0.0};
+        // PHYSICS.md: a gravity flow is steady once its slowest-sheared
+        // height has a strain of 3; say so when averaging began before that.
+        if (scene.gravity.kind != GravityKind::none && local < 3.0)
+          log("warning: averaging began at strain " + std::to_string(start) + " where the slowest-sheared bulk "
+              "height had a local strain of only " + std::to_string(local) +
+              " (< 3): set sampling.start_local_strain = 3 to wait for it");
+      }
     }
     prov.finished_utc = utc_now();
     prov.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -19,14 +19,14 @@ std::vector<double*> all_fields(StripSums& s) {
           s.m_omega.data(), s.kin_xx.data(), s.kin_xy.data(), s.kin_yy.data(), s.vir_xx.data(),
           s.vir_yy.data(), s.vir_xy.data(), s.vir_yx.data(), s.centres.data(),
           s.contacts_of_centres.data(), s.nonrattlers.data(), s.contacts_of_nonrattlers.data(),
-          s.diameters_of_centres.data(), s.strip_area.data()};
+          s.number_share.data(), s.diameter_share.data(), s.strip_area.data()};
 }
 
 void resize_all(StripSums& s, std::size_t n) {
   for (auto* v : {&s.area, &s.area_big, &s.mass, &s.m_vx, &s.m_vy, &s.m_omega, &s.kin_xx,
                   &s.kin_xy, &s.kin_yy, &s.vir_xx, &s.vir_yy, &s.vir_xy, &s.vir_yx, &s.centres,
                   &s.contacts_of_centres, &s.nonrattlers, &s.contacts_of_nonrattlers,
-                  &s.diameters_of_centres, &s.strip_area})
+                  &s.number_share, &s.diameter_share, &s.strip_area})
     v->assign(n, 0.0);
 }
 
@@ -143,6 +143,8 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       dvx = p.vx[i] - flow.ux[b];
       dvy = p.vy[i] - flow.uy[b];
     }
+    // the diameter in <d>: a disc's 2r, an ellipse's equal-area 2 sqrt(ab)
+    const double diameter = p.ellipses ? 2.0 * std::sqrt(p.radius[i] * p.minor[i]) : 2.0 * p.radius[i];
     for_each_strip(i, [&](std::size_t k, double a, double w, int image) {
       out.area[k] += a;
       if (p.species[i]) out.area_big[k] += a;
@@ -151,6 +153,9 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
       out.m_vx[k] += wm * (image ? p.vx[i] + image * s.box.image_velocity : p.vx[i]);
       out.m_vy[k] += wm * p.vy[i];
       out.m_omega[k] += wm * p.omega[i];
+      // d(y): each particle counts with the fraction of its area in the strip
+      out.number_share[k] += w;
+      out.diameter_share[k] += w * diameter;
       if (s.inertial) {
         out.kin_xx[k] += wm * dvx * dvx;
         out.kin_xy[k] += wm * dvx * dvy;
@@ -161,8 +166,6 @@ StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const 
     if (k >= 0) {
       out.centres[k] += 1;
       out.contacts_of_centres[k] += contacts[i];
-      // the diameter in <d>: a disc's 2r, an ellipse's equal-area 2 sqrt(ab)
-      out.diameters_of_centres[k] += p.ellipses ? 2.0 * std::sqrt(p.radius[i] * p.minor[i]) : 2.0 * p.radius[i];
       if (contacts[i] >= 2) {
         out.nonrattlers[k] += 1;
         out.contacts_of_nonrattlers[k] += contacts[i];
@@ -299,7 +302,7 @@ Profiles ProfileAccumulator::result() const {
     out.z.push_back(sum_.centres[k] > 0 ? sum_.contacts_of_centres[k] / sum_.centres[k] : 0.0);
     // Number-weighted: the mean diameter of the particles centred in the bin
     // (each sample's count and diameter sum as densities, like z).
-    out.mean_diameter.push_back(sum_.centres[k] > 0 ? sum_.diameters_of_centres[k] / sum_.centres[k] : 0.0);
+    out.mean_diameter.push_back(sum_.number_share[k] > 0 ? sum_.diameter_share[k] / sum_.number_share[k] : 0.0);
   }
   // The local shear rate |d vx / dy| of the mean-velocity profile (central
   // differences, one-sided at the ends); the local inertial number

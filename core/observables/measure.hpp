@@ -55,7 +55,9 @@ struct StripSums {
   std::vector<double> kin_xx, kin_xy, kin_yy;            // sum w m dv dv
   std::vector<double> vir_xx, vir_yy, vir_xy, vir_yx;    // sum f r_a F_b
   std::vector<double> centres, contacts_of_centres, nonrattlers, contacts_of_nonrattlers;
-  std::vector<double> diameters_of_centres;              // sum of d over the particles centred in the strip
+  // d(y): sum of w and of w d over the particles, w the fraction of a
+  // particle's area in the strip (number-weighted, split like the areas)
+  std::vector<double> number_share, diameter_share;
   std::vector<double> strip_area;                        // L_x * height
 };
 StripSums strip_sums(const Snapshot& s, const std::vector<double>& edges, const MeanFlow& flow);

@@ -73,8 +73,10 @@ const std::vector<Column>& sample_columns();
 //   shear_rate: the local gamma_dot(y) = |d vx / dy| of the mean-velocity
 //     profile vx (central differences, one-sided at the two end bins).
 //   mean_diameter: d(y), number-weighted: the mean diameter (in <d>; an
-//     ellipse's equal-area one) of the flowing particles whose centres lie
-//     in the bin; 0 where none does.
+//     ellipse's equal-area one) of the flowing particles in the bin, each
+//     counted with the fraction of its area inside it (PHYSICS.md section 5:
+//     a particle contributes the part of it inside the bin, not all of it at
+//     its centre); 0 where no particle reaches.
 //   inertial_number: the local I(y) = gamma_dot(y) d(y) / sqrt(P(y) / rho),
 //     rho = 1, P(y) the bin's pressure (PHYSICS.md section 5).
 //   omega_over_rate: the bin's mass-weighted mean spin omega (counter-clockwise

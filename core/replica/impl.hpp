@@ -97,13 +97,17 @@ struct Replica::Impl {
   // --- sampling -----------------------------------------------------------------
   RunCounters counters;
   ProfileAccumulator profiles;
-  // sampling.start_local_strain > 0: the local strain per profile bin since
-  // the start of shear, integrated at every sample over the interval since
-  // the previous one (ending at last_sample_time).
+  // Under a steady drive between walls: the local strain per profile bin
+  // since the start of shear, integrated at every sample over the interval
+  // since the previous one (ending at last_sample_time); it decides the
+  // start with sampling.start_local_strain > 0 and is recorded always.
   LocalStrain local_strain;
+  bool tracks_local_strain = false;
   double last_sample_time = 0;
-  // The accumulated strain of the first sample that entered the profiles; NaN until then.
+  // The accumulated strain of the first sample that entered the profiles,
+  // and the local strain at the slowest-sheared bulk height then; NaN until then.
   double sampling_start = std::numeric_limits<double>::quiet_NaN();
+  double sampling_start_local_strain = std::numeric_limits<double>::quiet_NaN();
 
   Impl(const Scene& s, std::uint64_t seed);
 

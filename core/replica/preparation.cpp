@@ -21,6 +21,7 @@ Replica::Impl::Impl(const Scene& s, std::uint64_t seed)
   if (s.sampling.start_local_strain > 0 &&
       (s.drive.kind != DriveKind::steady || s.cell.boundary == Boundary::lees_edwards))
     throw std::invalid_argument("sampling.start_local_strain > 0 needs a steady drive between walls");
+  tracks_local_strain = s.drive.kind == DriveKind::steady && s.cell.boundary != Boundary::lees_edwards;
   set_up();
 }
 

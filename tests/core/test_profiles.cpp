@@ -1,15 +1,15 @@
 // Steady-state profiles of hand-built snapshots against values written here
 // from PHYSICS.md section 5 (Paper II's profiles):
-//   * d(y): number-weighted mean diameter of the flowing particles whose
-//     centres lie in the bin;
+//   * d(y): number-weighted mean diameter of the flowing particles, each
+//     counted with the fraction of its area in the bin;
 //   * gamma_dot(y) = |d vx / dy| of the mean-velocity profile, central
 //     differences (one-sided at the two end bins);
 //   * I(y) = gamma_dot(y) d(y) / sqrt(P(y) / rho), rho = 1;
 //   * omega / gamma_dot(y) with the local rate: -1/2 for particles turning
 //     at half the local vorticity in a flow whose vx grows with y.
-// Every disc lies wholly inside one bin (bins 1.5 <d> wide, radii <= 0.6,
-// centred in the bin), so a bin's area-weighted means are those of the discs
-// centred in it and the expected numbers are exact.
+// Except in the straddling test, every disc lies wholly inside one bin (bins
+// 1.5 <d> wide, radii <= 0.6, centred in the bin), so a bin's means are
+// those of the discs centred in it and the expected numbers are exact.
 #include <cmath>
 #include <vector>
 
@@ -55,6 +55,30 @@ void build(Built& b, const std::vector<Disc>& discs, double P) {
 double local_rate(const std::vector<double>& v, int k) {
   const int lo = k > 0 ? k - 1 : k, hi = k + 1 < static_cast<int>(v.size()) ? k + 1 : k;
   return std::abs(v[hi] - v[lo]) / ((hi - lo) * kWidth);
+}
+
+// A big disc (d = 1.2) centred on the edge between bins 2 and 3, half its
+// area in each, among small ones (d = 0.7) wholly inside them: it counts as
+// half a disc in each bin, d = (3 * 0.7 + 0.5 * 1.2) / 3.5 in both, where a
+// centre-binned mean would give 0.7 in one bin and (3 * 0.7 + 1.2) / 4 in
+// the other.
+TEST(Profiles, MeanDiameterCountsTheFractionOfAStraddlingDiscInEachBin) {
+  std::vector<Disc> discs;
+  for (int k : {2, 3})
+    for (int j = 0; j < 3; ++j) discs.push_back({k, 0.35, 0.0, 0.0, 0.0, false});
+  discs.push_back({2, 0.6, 0.0, 0.0, 0.0, true});
+  Built b;
+  build(b, discs, 1.0);
+  const std::size_t big = discs.size() - 1;
+  b.p.x[big] = 11.0;
+  b.p.y[big] = 3 * kWidth;  // centred on the edge y = 4.5 between bins 2 and 3
+  ProfileAccumulator acc(kBins);
+  acc.add(Snapshot{b.p, b.box, b.walls, b.none, 1.0, true});
+  const Profiles pr = acc.result();
+  const double d = (3 * 0.7 + 0.5 * 1.2) / 3.5;
+  EXPECT_NEAR(pr.mean_diameter[2], d, 1e-12);
+  EXPECT_NEAR(pr.mean_diameter[3], d, 1e-12);
+  EXPECT_EQ(pr.mean_diameter[0], 0.0);  // no particle reaches
 }
 
 // Small discs (d = 0.7) in bins 0-3, big ones (d = 1.2) in bins 5-7, and in

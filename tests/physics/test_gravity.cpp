@@ -189,6 +189,10 @@ TEST(Gravity, AveragingStartsOnceTheSlowestBulkHeightHasTheLocalStrain) {
   ASSERT_TRUE(run.summary.count("sampling_start_strain"));
   EXPECT_DOUBLE_EQ(run.summary.at("sampling_start_strain").first, start);
   EXPECT_EQ(run.summary.at("sampling_start_strain").second, 0.0);
+  // ... and the local strain it began at: that sample's slowest value.
+  ASSERT_TRUE(run.summary.count("sampling_start_local_strain"));
+  EXPECT_DOUBLE_EQ(run.summary.at("sampling_start_local_strain").first, slowest[first]);
+  EXPECT_GE(run.summary.at("sampling_start_local_strain").first, s.sampling.start_local_strain);
   EXPECT_EQ(run.summary.at("steady_window_missing").first, 0.0);
   const auto after = static_cast<std::int64_t>(run.samples.size() - first);
   EXPECT_EQ(run.profiles.n_samples, after);
