@@ -640,6 +640,14 @@ class SceneReader {
                  "'start_local_strain' = " + pretty(s.sampling.start_local_strain) +
                      " waits for the slowest-sheared height between walls, and cell.boundary = \"lees_edwards\" "
                      "has none: set start_local_strain = 0, or cell.boundary = \"walls\"");
+      // The local rate is a difference across bins: with fewer than 3 the
+      // bulk has no bin with neighbours, and the start would never come.
+      if (ok({"sampling.start_local_strain", "sampling.bin_width", "cell"}) && !lees_edwards && profile_bins(s) < 3)
+        error_on("sampling.start_local_strain",
+                 "'start_local_strain' = " + pretty(s.sampling.start_local_strain) + " needs at least 3 profile bins "
+                     "across the gap to measure a local shear rate, and sampling.bin_width = " +
+                     pretty(s.sampling.bin_width) + " gives " + std::to_string(profile_bins(s)) +
+                     ": set a smaller bin_width, or start_local_strain = 0");
     }
 
     // Oscillatory sampling: PHYSICS.md section 5 measures only after >= 10

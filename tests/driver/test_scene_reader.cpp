@@ -681,6 +681,11 @@ TEST(SceneReader, LocalStrainStartIsReadAndRefusedWithoutASteadyDriveBetweenWall
   e = only_error(le + "[sampling]\nstart_local_strain = 1.0\n");
   EXPECT_EQ(e.key, "sampling.start_local_strain");
   EXPECT_TRUE(contains(e.message, "cell.boundary = \"lees_edwards\"")) << e.message;
+  // Too few bins to measure a local rate: the start would never come.
+  e = only_error("[sampling]\nbin_width = 10.0\nstart_local_strain = 3.0\n");
+  EXPECT_EQ(e.key, "sampling.start_local_strain");
+  EXPECT_TRUE(contains(e.message, "at least 3 profile bins")) << e.message;
+  EXPECT_NO_THROW(read_scene_string("[sampling]\nbin_width = 10.0\n"));
 }
 
 }  // namespace
