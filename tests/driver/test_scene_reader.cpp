@@ -682,10 +682,10 @@ TEST(SceneReader, LocalStrainStartIsReadAndRefusedWithoutASteadyDriveBetweenWall
   EXPECT_EQ(e.key, "sampling.start_local_strain");
   EXPECT_TRUE(contains(e.message, "cell.boundary = \"lees_edwards\"")) << e.message;
   // Too few bins to measure a local rate: the start would never come.
-  e = only_error("[sampling]\nbin_width = 10.0\nstart_local_strain = 3.0\n");
+  e = only_error("[sampling]\nbin_width = 15.0\nstart_local_strain = 3.0\n");
   EXPECT_EQ(e.key, "sampling.start_local_strain");
   EXPECT_TRUE(contains(e.message, "at least 3 profile bins")) << e.message;
-  EXPECT_NO_THROW(read_scene_string("[sampling]\nbin_width = 10.0\n"));
+  EXPECT_NO_THROW(read_scene_string("[sampling]\nbin_width = 15.0\n"));
 }
 
 }  // namespace
