@@ -3,7 +3,7 @@
 # what is missing, builds everything (Release, warnings as errors) and runs
 # ctest: unit and physics tests (a test labelled `slow` would be left out;
 # the long validation runs are scenes in cases/).
-#   SANITIZE=address,undefined tools/test.sh   unit and physics tests under ASan/UBSan
+#   SANITIZE=address,undefined tools/test.sh   unit and physics tests under ASan/UBSan (not the 4 longest)
 #   SANITIZE=thread tools/test.sh              the scheduler, ensembles and sweep command under TSan
 # TESTS='ctest arguments' replaces a leg's test selection (e.g. TESTS='-R Seam').
 set -euo pipefail
@@ -24,8 +24,12 @@ if [ -n "${SANITIZE:-}" ]; then
           ${TESTS:--R '(^|/)(SchedulerContract|TaskScheduler|EnsembleDeterminism|ScalarEnsemble|SeriesEnsemble|ProfileEnsemble|Seeds|FitEdgeCases|SweepCommand)\.' -E 'TwoMpiRanks'}
   else
     cmake --build "$dir" -j"$jobs"
+    # Every unit and physics test but the four longest rheology validations
+    # (4-8 minutes each under ASan): they run the kernels that the shorter
+    # physics tests run, and the Release leg checks their physics.
     # shellcheck disable=SC2086
-    ctest --test-dir "$dir" --output-on-failure --no-tests=error -j"$jobs" ${TESTS:--L 'unit|physics'}
+    ctest --test-dir "$dir" --output-on-failure --no-tests=error -j"$jobs" \
+          ${TESTS:--L 'unit|physics' -E '^(SuspensionRheology|EllipseStepLimit|GranularRheology|DiluteSuspension)\.'}
   fi
 else
   dir="$here/build/release"

@@ -41,12 +41,41 @@ struct RestoringForce {
   double n_big = 0, n_small = 0;   // bulk counts N_b, N_s
 };
 
+// The harmonic passes come in register widths: scalar, two particles per
+// register (SSE2, every x86-64 CPU) and four (AVX2), every one giving the
+// same bits. The widest the CPU has is chosen once at run time; tests ask
+// for each.
+enum class PassWidth { scalar, two, four };
+bool pass_width_available(PassWidth width);
+PassWidth widest_pass_width();
+
 // The harmonic force of the current positions: one pass over the flowing particles.
 RestoringForce harmonic_restoring_force(const ParticleStore& p, const BulkRegion& bulk, double stiffness,
-                                        double pressure);
+                                        double pressure, PassWidth width = widest_pass_width());
 
-// Adds `f` to fy of every flowing particle in the bulk: one pass.
-void apply_restoring_force(ParticleStore& p, const BulkRegion& bulk, const RestoringForce& f);
+// Adds `f` to fy of every flowing particle in the bulk: one pass. With
+// `g0` != 0 the same pass first adds constant gravity, -m g0, to every
+// flowing particle, with add_gravity's bits.
+void apply_restoring_force(ParticleStore& p, const BulkRegion& bulk, const RestoringForce& f, double g0 = 0,
+                           PassWidth width = widest_pass_width());
+
+// The profile and test forces: a force on each bulk particle by its species
+// and its height, t = (y - y_bottom) / gap.
+//   table (profile): F = table[2 k + big], k = floor(t bins) clamped to
+//     [0, bins - 1] (the profile bin holding the centre);
+//   weight (test): F = (big ? big : small) w, w = 1, or for linear gravity
+//     w = clamp(1 - t, 0, 1) (|g(y)| / g0, as forces/gravity.hpp has it).
+struct HeightForce {
+  const double* table = nullptr;  // (F_s(k), F_b(k)) interleaved; null: weight
+  int bins = 0;
+  double small = 0, big = 0;  // weight: the force where w = 1
+  bool linear = false;
+  double y_bottom = 0, gap = 1;
+};
+// Adds it to fy of the bulk particles: one pass. Returns the mean force on a
+// bulk particle of each species and the counts.
+RestoringForce add_height_force(ParticleStore& p, const BulkRegion& bulk, const HeightForce& f,
+                                PassWidth width = widest_pass_width());
 
 // The scene's restoring force in the sheared run, set up when the shear
 // starts (from the particles as drawn: species counts, a big disc's mass).
@@ -65,6 +94,10 @@ class RestoringField {
 
   // Computes and adds the force to fy of the bulk particles; returns it.
   RestoringForce add(ParticleStore& p, const BulkRegion& bulk, double y_bottom, double gap) const;
+  // Whether add() also adds the scene's gravity, -m g0 on every flowing
+  // particle (constant gravity under the harmonic force: one pass for both,
+  // with add_gravity's bits); the caller then does not add it again.
+  bool adds_gravity() const { return gravity_with_force_ != 0; }
 
  private:
   RestoringKind kind_ = RestoringKind::none;
@@ -74,6 +107,8 @@ class RestoringField {
   // test: F on a small / big disc where |g| = g0 (scaled by |g(y)| / g0)
   double test_small_ = 0, test_big_ = 0;
   bool linear_ = false;
+  // harmonic under constant gravity: g0, added in the force's pass
+  double gravity_with_force_ = 0;
 };
 
 }  // namespace rheo2d

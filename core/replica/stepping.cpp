@@ -59,13 +59,15 @@ void Replica::Impl::compute_forces(const Law& law_now, Observer&& observe) {
   auto& p = sys.p;
   sys.zero_forces(rotating);
   sys.add_contact_forces(law_now, StepContext{dt}, std::forward<Observer>(observe));
-  add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
   // The restoring force acts in the measured run only. The preparation
   // (swelling, settling, preshear) builds the same packing with and without
   // it, so runs that differ only in the restoring force start from one state
   // and its effect is measured from there; settling at rest has no
   // segregation to counter.
-  restoring_now = phase == Phase::shearing
+  const bool restoring_acts = phase == Phase::shearing;
+  if (!restoring_acts || !restoring.adds_gravity())
+    add_gravity(p, scene.gravity, walls.pressure, walls.y_bottom, walls.gap());
+  restoring_now = restoring_acts
                       ? restoring.add(p, walls.bulk(scene.sampling.wall_margin), walls.y_bottom, walls.gap())
                       : RestoringForce{};
   if (with_fluid && !overdamped && !preparing()) {
