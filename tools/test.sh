@@ -25,8 +25,10 @@ if [ -n "${SANITIZE:-}" ]; then
   else
     cmake --build "$dir" -j"$jobs"
     # Every unit and physics test but the four longest rheology validations
-    # (4-8 minutes each under ASan): they run the kernels that the shorter
-    # physics tests run, and the Release leg checks their physics.
+    # (2-8 minutes each under ASan; the Release leg checks their physics).
+    # Under the sanitizers whole overdamped, lubricated and dense-ellipse
+    # replicas then run in the unit tests only; the physics tests left are
+    # dry discs (gravity, Lees–Edwards, segregation).
     # shellcheck disable=SC2086
     ctest --test-dir "$dir" --output-on-failure --no-tests=error -j"$jobs" \
           ${TESTS:--L 'unit|physics' -E '^(SuspensionRheology|EllipseStepLimit|GranularRheology|DiluteSuspension)\.'}

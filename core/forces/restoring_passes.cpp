@@ -11,13 +11,13 @@
 // are random along the particle order, a branch on them would mispredict half
 // the time), masks instead of multipliers, species converted to masks in
 // registers. Every width gives the same bits: a
-// height sum is accumulated per residue r of the particle index mod 8, in
-// index order (SSE2 keeps the residues in four registers, AVX2 in two), the
-// residues are reduced as T_r = S_r + S_{r+4}, (T_0 + T_1) + (T_2 + T_3), and
-// the particles past the last block of eight are added in order (the profile
-// and test pass: residues mod 4, (S_0 + S_1) + (S_2 + S_3)); counts are sums
-// of 0/1, exact in any order. A masked-out lane adds +0, which leaves every
-// sum unchanged.
+// sum is accumulated per residue r of the particle index mod 4, in index
+// order (SSE2 keeps residues 0, 1 and 2, 3 in two registers, AVX2 all four in
+// one), reduced as (S_0 + S_1) + (S_2 + S_3), and the particles past the last
+// block of four are added in order; counts are sums of 0/1, exact in any
+// order. A masked-out lane adds +0, which leaves every sum unchanged; every
+// width adds the +0 to fy too (so a force of -0 becomes +0 outside the bulk
+// at every width).
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -33,19 +33,17 @@ namespace rheo2d {
 
 namespace {
 
-// The sums of one pass: residues mod 8 of the heights, and the counts.
+// The sums of one pass: residues mod 4 of the heights, and the counts.
 struct BulkSums {
-  double all[8] = {0, 0, 0, 0, 0, 0, 0, 0}, big[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  double all[4] = {0, 0, 0, 0}, big[4] = {0, 0, 0, 0};
   double count = 0, count_big = 0;
 };
 
-// The particles from `i` on (fewer than eight), in order, after the
+// The particles from `i` on (fewer than four), in order, after the
 // reduction of the residues.
 RestoringForce finish(const BulkSums& s, const ParticleStore& p, const BulkRegion& bulk, std::size_t i,
                       double stiffness, double pressure) {
-  const auto reduce = [](const double* r) {
-    return ((r[0] + r[4]) + (r[1] + r[5])) + ((r[2] + r[6]) + (r[3] + r[7]));
-  };
+  const auto reduce = [](const double* r) { return (r[0] + r[1]) + (r[2] + r[3]); };
   double all = reduce(s.all), big = reduce(s.big);
   double count = s.count, count_big = s.count_big;
   for (; i < p.n_flowing; ++i) {
@@ -73,7 +71,7 @@ void apply_from(ParticleStore& p, const BulkRegion& bulk, const RestoringForce& 
   const double by_species[2] = {f.small, f.big};
   for (; i < p.n_flowing; ++i) {
     if (g0 != 0) p.fy[i] -= p.mass[i] * g0;
-    if (bulk.contains(p.y[i])) p.fy[i] += by_species[p.species[i] & 1u];
+    p.fy[i] += bulk.contains(p.y[i]) ? by_species[p.species[i] & 1u] : 0.0;
   }
 }
 
@@ -112,7 +110,10 @@ RestoringForce finish_height(const HeightSums& s, ParticleStore& p, const BulkRe
   double total_small = (s.small[0] + s.small[1]) + (s.small[2] + s.small[3]);
   double count = s.count, count_big = s.count_big;
   for (; i < p.n_flowing; ++i) {
-    if (!bulk.contains(p.y[i])) continue;
+    if (!bulk.contains(p.y[i])) {
+      p.fy[i] += 0.0;
+      continue;
+    }
     const unsigned big = p.species[i] & 1u;
     const double force = height_force_of(f, per_length, p.y[i], big);
     p.fy[i] += force;
@@ -151,16 +152,14 @@ RestoringForce harmonic_sse2(const ParticleStore& p, const BulkRegion& bulk, dou
   const std::size_t n = p.n_flowing;
   const double* y = p.y.data();
   const std::uint8_t* species = p.species.data();
-  const __m128d lo = _mm_set1_pd(bulk.lo), hi = _mm_set1_pd(bulk.hi);
-  const __m128d one = _mm_set1_pd(1.0);
-  __m128d all[4], big[4], count = _mm_setzero_pd(), count_big = count;
-  for (int k = 0; k < 4; ++k) all[k] = big[k] = _mm_setzero_pd();
+  const __m128d lo = _mm_set1_pd(bulk.lo), hi = _mm_set1_pd(bulk.hi), one = _mm_set1_pd(1.0);
+  __m128d all[2], big[2], count = _mm_setzero_pd(), count_big = count;
+  for (int k = 0; k < 2; ++k) all[k] = big[k] = _mm_setzero_pd();
   std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    __m128d b[4];
+  for (; i + 4 <= n; i += 4) {
+    __m128d b[2];
     big_masks_sse2(species + i, b[0], b[1]);
-    big_masks_sse2(species + i + 4, b[2], b[3]);
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < 2; ++k) {
       const __m128d yv = _mm_loadu_pd(y + i + 2 * k);
       const __m128d in = in_bulk_sse2(yv, lo, hi);
       const __m128d yin = _mm_and_pd(yv, in);
@@ -171,7 +170,7 @@ RestoringForce harmonic_sse2(const ParticleStore& p, const BulkRegion& bulk, dou
     }
   }
   BulkSums s;
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < 2; ++k) {
     _mm_storeu_pd(s.all + 2 * k, all[k]);
     _mm_storeu_pd(s.big + 2 * k, big[k]);
   }
@@ -239,20 +238,15 @@ __attribute__((target("avx2"))) RestoringForce harmonic_avx2(const ParticleStore
   const double* y = p.y.data();
   const std::uint8_t* species = p.species.data();
   const __m256d lo = _mm256_set1_pd(bulk.lo), hi = _mm256_set1_pd(bulk.hi), zero = _mm256_setzero_pd();
-  Avx2Sums r03 = {zero, zero, _mm256_setzero_si256(), _mm256_setzero_si256()}, r47 = r03;
+  Avx2Sums r = {zero, zero, _mm256_setzero_si256(), _mm256_setzero_si256()};
   std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    add_block_avx2(y + i, species + i, lo, hi, r03);
-    add_block_avx2(y + i + 4, species + i + 4, lo, hi, r47);
-  }
+  for (; i + 4 <= n; i += 4) add_block_avx2(y + i, species + i, lo, hi, r);
   BulkSums s;
-  _mm256_storeu_pd(s.all, r03.all);
-  _mm256_storeu_pd(s.all + 4, r47.all);
-  _mm256_storeu_pd(s.big, r03.big);
-  _mm256_storeu_pd(s.big + 4, r47.big);
+  _mm256_storeu_pd(s.all, r.all);
+  _mm256_storeu_pd(s.big, r.big);
   std::int64_t c[4], cb[4];
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(c), _mm256_add_epi64(r03.count, r47.count));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(cb), _mm256_add_epi64(r03.count_big, r47.count_big));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(c), r.count);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(cb), r.count_big);
   s.count = static_cast<double>((c[0] + c[1]) + (c[2] + c[3]));
   s.count_big = static_cast<double>((cb[0] + cb[1]) + (cb[2] + cb[3]));
   return finish(s, p, bulk, i, stiffness, pressure);
@@ -363,11 +357,11 @@ RestoringForce harmonic_restoring_force(const ParticleStore& p, const BulkRegion
   if (width == PassWidth::four && pass_width_available(width)) return harmonic_avx2(p, bulk, stiffness, pressure);
   if (width != PassWidth::scalar) return harmonic_sse2(p, bulk, stiffness, pressure);
 #endif
-  // Scalar: the residues mod 8 literally, in the same order.
+  // Scalar: the residues mod 4 literally, in the same order.
   BulkSums s;
   std::size_t i = 0;
-  for (; i + 8 <= p.n_flowing; i += 8)
-    for (int r = 0; r < 8; ++r) {
+  for (; i + 4 <= p.n_flowing; i += 4)
+    for (int r = 0; r < 4; ++r) {
       const double y = p.y[i + r];
       if (!bulk.contains(y)) continue;
       s.all[r] += y;
@@ -407,7 +401,10 @@ RestoringForce add_height_force(ParticleStore& p, const BulkRegion& bulk, const 
   for (; i + 4 <= p.n_flowing; i += 4)
     for (int r = 0; r < 4; ++r) {
       const double y = p.y[i + r];
-      if (!bulk.contains(y)) continue;
+      if (!bulk.contains(y)) {
+        p.fy[i + r] += 0.0;
+        continue;
+      }
       const unsigned big = p.species[i + r] & 1u;
       const double force = height_force_of(f, per_length, y, big);
       p.fy[i + r] += force;

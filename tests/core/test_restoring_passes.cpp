@@ -15,6 +15,7 @@
 #include "forces/gravity.hpp"
 #include "forces/restoring.hpp"
 #include "random.hpp"
+#include "replica.hpp"
 #include "test_helpers.hpp"
 
 namespace rheo2d {
@@ -24,7 +25,7 @@ constexpr double kGap = 20.0;
 const BulkRegion kBulk{2.0, 18.0};
 
 // n flowing discs at random heights in [-1, gap + 1), random species,
-// random fy; every seventh centre exactly on a bulk edge.
+// random fy (every eleventh -0); every seventh centre exactly on a bulk edge.
 ParticleStore random_store(std::size_t n, std::uint64_t seed) {
   RandomStream rng(seed);
   ParticleStore p;
@@ -37,12 +38,13 @@ ParticleStore random_store(std::size_t n, std::uint64_t seed) {
     if (i % 7 == 3) y = (i % 2) ? kBulk.lo : kBulk.hi;
     test::set_disc(p, i, 0.5 * static_cast<double>(i), y, big ? 0.75 : 0.5);
     p.species[i] = big ? 1 : 0;
-    p.fy[i] = rng.uniform(-2.0, 2.0);
+    p.fy[i] = i % 11 == 5 ? -0.0 : rng.uniform(-2.0, 2.0);
   }
   test::set_wall_disc(p, n, 0.0, 0.0, 0.5);
   return p;
 }
 
+// The widths beyond scalar that this CPU has (the widest is what runs).
 std::vector<PassWidth> vector_widths() {
   std::vector<PassWidth> w;
   for (PassWidth width : {PassWidth::two, PassWidth::four})
@@ -64,6 +66,12 @@ void expect_same_fy(const ParticleStore& a, const ParticleStore& b) {
     SCOPED_TRACE(i);
     expect_same_bits(a.fy[i], b.fy[i], "fy");
   }
+}
+
+TEST(RestoringPasses, TheWidestWidthRunsHere) {
+  if (!pass_width_available(PassWidth::four))
+    GTEST_SKIP() << "no AVX2 on this CPU: the four-lane passes are not tested here";
+  EXPECT_EQ(widest_pass_width(), PassWidth::four);
 }
 
 const std::size_t kLengths[] = {0, 1, 3, 4, 5, 7, 8, 9, 12, 15, 16, 17, 31, 33, 1750};
@@ -169,6 +177,47 @@ TEST(RestoringPasses, TheFieldFoldsInConstantGravityUnderTheHarmonicForceOnly) {
   expect_same_force(f, g);
   expect_same_fy(folded, separate);
   ASSERT_NE(f.big, 0.0);
+}
+
+// In the replica: a harmonic force of stiffness 0 under gravity (constant,
+// folded into the force's pass; linear, added by add_gravity) steps the same
+// bits as no restoring force from the same sheared state. Gravity added twice
+// or not at all in the shear would show in the first step.
+TEST(RestoringPasses, AZeroHarmonicForceStepsAsNoForceUnderEitherGravity) {
+  for (GravityKind g : {GravityKind::constant, GravityKind::linear}) {
+    SCOPED_TRACE(static_cast<int>(g));
+    Scene s;
+    s.cell.n_particles = 120;
+    s.cell.width = 10.0;
+    s.sizes.size_ratio = 1.5;
+    s.sizes.big_area_fraction = 0.65;
+    s.contact.friction = 0.4;
+    s.contact.kn_over_P = 1e3;
+    s.gravity.kind = g;
+    s.gravity.g_star = 0.1;
+    s.drive.inertial_number = 0.1;
+    s.sampling.total_strain = 1.0;
+    Replica source(s, 7);
+    source.prepare();
+    source.shear_to(0.05);
+    const ParticleState start = source.state();
+    Scene with = s;
+    with.restoring.kind = RestoringKind::harmonic;
+    with.restoring.stiffness = 0.0;
+    Replica none(s, 7), zero(with, 7);
+    none.start_from(start);
+    zero.start_from(start);
+    none.step(300);
+    zero.step(300);
+    const ParticleState a = none.state(), b = zero.state();
+    ASSERT_EQ(a.y.size(), b.y.size());
+    EXPECT_EQ(a.y_top, b.y_top);
+    for (std::size_t i = 0; i < a.y.size(); ++i) {
+      SCOPED_TRACE(i);
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(a.y[i]), std::bit_cast<std::uint64_t>(b.y[i]));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(a.vy[i]), std::bit_cast<std::uint64_t>(b.vy[i]));
+    }
+  }
 }
 
 }  // namespace
