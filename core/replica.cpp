@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
@@ -164,7 +165,16 @@ Sample Replica::sample() const {
   return m.measure(Snapshot{scratch.p, scratch.box, w, rec, m.clock.shear_rate, !m.overdamped, m.lubricated ? &hydro : nullptr});
 }
 
-Profiles Replica::profiles() const { return impl_->profiles.result(); }
+// Under an oscillatory drive the mean-velocity profile averages the two
+// directions of shear to about zero: its slope, and the local I(y) and spin
+// over rate built on it, would be noise presented as numbers. They are NaN.
+Profiles Replica::profiles() const {
+  Profiles out = impl_->profiles.result();
+  if (impl_->scene.drive.kind == DriveKind::oscillatory)
+    for (auto* f : {&out.shear_rate, &out.inertial_number, &out.omega_over_rate})
+      std::fill(f->begin(), f->end(), std::numeric_limits<double>::quiet_NaN());
+  return out;
+}
 
 ParticleState Replica::state() const {
   const auto& m = *impl_;

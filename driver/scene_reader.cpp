@@ -599,6 +599,9 @@ class SceneReader {
         error_on("restoring.kind", kind + " needs two species, but sizes.big_area_fraction = " +
                                        pretty(sz.big_area_fraction) +
                                        " leaves one: set it strictly between 0 and 1, or restoring.kind = \"none\"");
+      else if (ok({"sizes.kind", "sizes.size_ratio"}) && sz.size_ratio == 1)
+        error_on("restoring.kind", kind + " counters segregation by size, and sizes.size_ratio = 1 makes the two "
+                                       "species one size: set size_ratio > 1, or restoring.kind = \"none\"");
       if (lees_edwards && ok({"cell.boundary"}))
         error_on("restoring.kind", kind + " acts over the bulk between the walls (Paper II's walled "
                                    "gravity flow), and cell.boundary = \"lees_edwards\" has none: use "

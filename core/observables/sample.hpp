@@ -84,6 +84,9 @@ const std::vector<Column>& sample_columns();
 //     In a flow whose vx grows with y (the top wall moving in +x) a particle
 //     turning with the fluid, without rolling against it, spins at half the
 //     vorticity, omega = -gamma_dot(y) / 2: the value -1/2.
+//   Under an oscillatory drive shear_rate, inertial_number and
+//   omega_over_rate are NaN (Replica::profiles): the mean velocity over the
+//   window averages both directions of shear to about zero.
 struct Profiles {
   std::vector<double> y;                 // bin centres, <d> above bottom wall line
   std::vector<double> phi, phi_big, phi_small, psi_big;

@@ -261,6 +261,18 @@ TEST(OverdampedDrive, OscillationFollowsTheImposedStrainAndAccumulatesFourAmplit
   EXPECT_NEAR(samples[19].strain, 4 * 0.05, 1e-9);
   EXPECT_NEAR(samples[39].strain, 8 * 0.05, 1e-9);
   EXPECT_NEAR(samples[4].strain, 0.05, 1e-9);  // a quarter period: gamma0
+  // The mean velocity over whole periods is about zero: the profiles built
+  // on its slope are NaN, the others numbers.
+  const Profiles prof = r.profiles();
+  ASSERT_GT(prof.n_samples, 0);
+  ASSERT_FALSE(prof.shear_rate.empty());
+  for (std::size_t k = 0; k < prof.y.size(); ++k) {
+    EXPECT_TRUE(std::isnan(prof.shear_rate[k]));
+    EXPECT_TRUE(std::isnan(prof.inertial_number[k]));
+    EXPECT_TRUE(std::isnan(prof.omega_over_rate[k]));
+    EXPECT_TRUE(std::isfinite(prof.phi[k]));
+    EXPECT_TRUE(std::isfinite(prof.vx[k]));
+  }
 }
 
 }  // namespace

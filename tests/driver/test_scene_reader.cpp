@@ -284,6 +284,9 @@ TEST(SceneReader, RestoringForceIsReadAndRefusedWithOneSpeciesOrWithoutWalls) {
   e = only_error("[sizes]\nbig_area_fraction = 1.0\n[restoring]\nkind = \"harmonic\"\n");
   EXPECT_EQ(e.key, "restoring.kind");
   EXPECT_TRUE(contains(e.message, "big_area_fraction"));
+  e = only_error("[sizes]\nsize_ratio = 1.0\n[restoring]\nkind = \"harmonic\"\n");
+  EXPECT_EQ(e.key, "restoring.kind");
+  EXPECT_TRUE(contains(e.message, "size_ratio = 1"));
   e = only_error("[cell]\nboundary = \"lees_edwards\"\nn_particles = 400\nwidth = 18\npacking_fraction = 0.8\n"
                  "[restoring]\nkind = \"harmonic\"\n");
   EXPECT_EQ(e.key, "restoring.kind");
