@@ -165,9 +165,10 @@ Sample Replica::sample() const {
   return m.measure(Snapshot{scratch.p, scratch.box, w, rec, m.clock.shear_rate, !m.overdamped, m.lubricated ? &hydro : nullptr});
 }
 
-// Under an oscillatory drive the mean-velocity profile averages the two
-// directions of shear to about zero: its slope, and the local I(y) and spin
-// over rate built on it, would be noise presented as numbers. They are NaN.
+// Under an oscillatory drive the mean-velocity profile over the window
+// averages the two directions of shear to about zero: its slope, and the
+// local I(y) and spin over rate built on it, would be noise presented as
+// numbers. They are NaN (vx itself is kept: it shows a net drift, if any).
 Profiles Replica::profiles() const {
   Profiles out = impl_->profiles.result();
   if (impl_->scene.drive.kind == DriveKind::oscillatory)

@@ -24,6 +24,9 @@ enum class FluidKind { none, stokes };
 // Stokes force prefactor K_F: 3 pi eta_f (source: lengths in <d>, no size
 // dependence) or 3 pi eta_f d_i (diameter). See core/fluid/stokes_drag.hpp.
 enum class DragScaling { source, diameter };
+// Ellipse drag prefactors: the source's literal 6 pi eta_f and 8 pi eta_f a b
+// (source), or their halves, which make alpha = 1 exactly the disc (disc).
+enum class EllipseDragPrefactor { source, disc };
 enum class DriveKind { steady, oscillatory };
 enum class RateControl { inertial_number, viscous_number };
 enum class PreparationKind { random, presheared };
@@ -122,6 +125,7 @@ struct FluidSpec {
   FluidKind kind = FluidKind::none;
   double viscosity = 1.0;  // eta_f in units sqrt(rho P) <d>; overdamped: sets the time unit eta_f / P
   DragScaling drag_scaling = DragScaling::source;
+  EllipseDragPrefactor ellipse_prefactor = EllipseDragPrefactor::source;
   bool lubrication = false;            // pair lubrication (off by default, as in the source)
   double lubrication_regularisation = 0.05;  // delta in <d>: forces ~ 1 / (h + delta)
   bool operator==(const FluidSpec&) const = default;

@@ -29,7 +29,7 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
   const double kn = normal.stiffness;
   const double kt_over_kn = s.contact.kt_over_kn * ((s.contact.kn_over_P * P) / kn);  // k_t / kn (x 1 exactly: linear)
   const double m = std::numbers::pi * d_small * d_small / 4.0;  // rho = 1
-  const StokesDragParams fluid{s.fluid.viscosity, s.fluid.drag_scaling};
+  const StokesDragParams fluid = stokes_drag_params(s.fluid);
   const DiscDrag drag = DiscDrag::make(fluid, d_small);
   const bool ellipses = s.sizes.shape == ParticleShape::ellipse;
   TimeStep ts;

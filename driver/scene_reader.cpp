@@ -161,6 +161,8 @@ constexpr EnumName<DynamicsKind> dynamics_kinds[] = {
 constexpr EnumName<FluidKind> fluid_kinds[] = {{"none", FluidKind::none}, {"stokes", FluidKind::stokes}};
 constexpr EnumName<DragScaling> drag_scalings[] = {
     {"source", DragScaling::source}, {"diameter", DragScaling::diameter}};
+constexpr EnumName<EllipseDragPrefactor> ellipse_prefactors[] = {
+    {"source", EllipseDragPrefactor::source}, {"disc", EllipseDragPrefactor::disc}};
 constexpr EnumName<DriveKind> drive_kinds[] = {
     {"steady", DriveKind::steady}, {"oscillatory", DriveKind::oscillatory}};
 constexpr EnumName<RateControl> rate_controls[] = {
@@ -249,6 +251,8 @@ void visit_scene(S& s, V& v) {
           "eta_f in sqrt(rho P) <d>; overdamped: only sets the time unit eta_f / P");
   v.choice("drag_scaling", s.fluid.drag_scaling, drag_scalings,
            "Stokes force prefactor: source = 3 pi eta_f for every size, diameter = 3 pi eta_f d_i");
+  v.choice("ellipse_prefactor", s.fluid.ellipse_prefactor, ellipse_prefactors,
+           "ellipses: source = the literal 6 pi eta_f, 8 pi eta_f a b; disc = their halves (alpha = 1 is the disc)");
   v.field("lubrication", s.fluid.lubrication, "pair lubrication forces (PHYSICS.md section 3); off as in the source");
   v.field("lubrication_regularisation", s.fluid.lubrication_regularisation, open_closed(0, 0.5),
           "delta in <d>: lubrication forces ~ 1 / (h + delta)");
@@ -566,6 +570,11 @@ class SceneReader {
     if (ok({"fluid.lubrication", "sizes.shape"}) && s.fluid.lubrication && s.sizes.shape == ParticleShape::ellipse)
       error_on("fluid.lubrication", "lubrication is implemented for discs only (its pair geometry and resistance "
                                     "matrix assume circles): set lubrication = false for ellipses");
+    // (the default is what a resolved disc scene writes, so it reads back)
+    if (ok({"fluid.ellipse_prefactor", "sizes.shape"}) && s.sizes.shape != ParticleShape::ellipse &&
+        s.fluid.ellipse_prefactor != EllipseDragPrefactor::source)
+      error_on("fluid.ellipse_prefactor", "'ellipse_prefactor' sets the drag of ellipses, and sizes.shape = \"disc\": "
+                                          "a disc's drag is K_F and pi eta_f d^2 (drag_scaling): remove the key");
     if (ok({"fluid.lubrication", "fluid.kind"}) && s.fluid.lubrication && !wet && !overdamped)
       error_on("fluid.lubrication", "lubrication is a fluid force: set fluid.kind = \"stokes\" or lubrication = false");
 

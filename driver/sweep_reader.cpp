@@ -404,6 +404,9 @@ class SweepParser {
                                "gravity.kind = \"none\" (its Couette reference is made from it by the iteration)");
       if (s.sizes.kind != SizeKind::bidisperse || !(s.sizes.big_area_fraction > 0 && s.sizes.big_area_fraction < 1))
         refuse("sizes.kind", "[iterate] needs two species: sizes.kind = \"bidisperse\" with 0 < big_area_fraction < 1");
+      else if (s.sizes.size_ratio == 1)
+        refuse("sizes.size_ratio", "[iterate] counters segregation by size, and size_ratio = 1 makes the two species "
+                                   "one size: set size_ratio > 1");
       if (s.cell.boundary != Boundary::walls)
         refuse("cell.boundary", "[iterate] acts over the bulk between walls: cell.boundary must be \"walls\"");
       if (s.restoring.kind != RestoringKind::none)

@@ -21,12 +21,14 @@
 //   K_F = 3 pi eta_f d      DragScaling::diameter (disc; ellipse: d -> 2a)
 // The torque keeps its size dependence in both (PHYSICS leaves only the force
 // prefactor open).
-// Note: PHYSICS.md writes the ellipse prefactors as 6 pi eta_f and
-// 8 pi eta_f a b, i.e. one *semi-axis* dropped where the disc drops a
-// *diameter*. Taken literally those are exactly twice the disc's at alpha = 1
-// (force and torque alike, so the torque/force ratio agrees). We use the
-// disc-consistent halves above so that eta_f means the same fluid for discs
-// and ellipses; the literal source prefactors are recovered with eta_f -> 2 eta_f.
+// The ellipse prefactors of PHYSICS.md, 6 pi eta_f and 8 pi eta_f a b, drop
+// one *semi-axis* where the disc drops a *diameter*: taken literally they are
+// exactly twice the disc's at alpha = 1 (force and torque alike, so the
+// torque/force ratio agrees). EllipseDragPrefactor::source (the default) takes
+// them literally, so J' and |eta*| / eta_f of an ellipse scene mean what they
+// mean in Paper I; EllipseDragPrefactor::disc takes the halves written above,
+// with which alpha = 1 is exactly the disc (eta_f the same fluid for discs
+// and ellipses).
 //
 // The torque's omega_inf coupling (c_Ma e_x^2 + c_Mb e_y^2) carries the strain
 // part of the imposed simple shear u_inf = gamma_dot y x_hat (it reproduces
@@ -95,7 +97,12 @@ struct ForceTorque {
 struct StokesDragParams {
   double eta_f = 1;  // fluid viscosity, in units of P / gamma_dot-scale (reduced)
   DragScaling scaling = DragScaling::source;
+  EllipseDragPrefactor ellipse_prefactor = EllipseDragPrefactor::source;
 };
+
+inline StokesDragParams stokes_drag_params(const FluidSpec& f) {
+  return {f.viscosity, f.drag_scaling, f.ellipse_prefactor};
+}
 
 // A shape's drag law: the drag on a particle moving with v in the local flow,
 // and the velocity at which the drag balances a given non-drag load (the
@@ -191,8 +198,8 @@ inline double ellipse_rotation_period(const EllipseDragCoefficients& c, double o
 }
 
 struct EllipseDrag {
-  double force_coeff = 0;   // K_F (3 pi eta_f, or 6 pi eta_f a)
-  double torque_coeff = 0;  // 4 pi eta_f a b
+  double force_coeff = 0;   // K_F (3 pi eta_f, or 6 pi eta_f a; twice that for the source's prefactors)
+  double torque_coeff = 0;  // 4 pi eta_f a b (8 pi eta_f a b for the source's)
   EllipseDragCoefficients c;
 
   // Semi-axes a >= b > 0. The coefficients depend on the shape only.
@@ -203,7 +210,8 @@ struct EllipseDrag {
   // logarithm): a scene's ellipses share one.
   static EllipseDrag make_with(const StokesDragParams& p, double a, double b, const EllipseDragCoefficients& c) {
     const double size = p.scaling == DragScaling::diameter ? 2.0 * a : 1.0;
-    return {3.0 * std::numbers::pi * p.eta_f * size, 4.0 * std::numbers::pi * p.eta_f * a * b, c};
+    const double literal = p.ellipse_prefactor == EllipseDragPrefactor::source ? 2.0 : 1.0;
+    return {literal * 3.0 * std::numbers::pi * p.eta_f * size, literal * 4.0 * std::numbers::pi * p.eta_f * a * b, c};
   }
 
   ForceTorque drag(const LocalFlow& f, const RigidVelocity& v, double theta) const {

@@ -130,7 +130,7 @@ void Replica::Impl::set_up() {
   preshear_drive = make_shear_drive(steady);
   overdamped = scene.dynamics.kind == DynamicsKind::overdamped;
   with_fluid = scene.fluid.kind == FluidKind::stokes;
-  fluid = {scene.fluid.viscosity, scene.fluid.drag_scaling};
+  fluid = stokes_drag_params(scene.fluid);
   if (p.ellipses) ellipse_drag = ellipse_drag_coefficients(scene.sizes.aspect_ratio);
   top_wall_drag = scene.walls.drag_factor * stokes_force_coefficient_sum(p, p.top_begin(), p.size(), fluid);
   lubricated = with_fluid && scene.fluid.lubrication;

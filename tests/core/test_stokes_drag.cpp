@@ -257,7 +257,10 @@ TEST(StokesDrag, DiscLawPrefactors) {
     EXPECT_NEAR(w.force.y(), kf * (-0.2 - 0.25), 1e-15);
     EXPECT_NEAR(w.torque, kPi * eta * d * d * (-0.45 - 0.8), 1e-15);
   }
-  EXPECT_EQ(StokesDragParams{}.scaling, DragScaling::source);  // the documented default
+  EXPECT_EQ(StokesDragParams{}.scaling, DragScaling::source);  // the documented defaults
+  EXPECT_EQ(StokesDragParams{}.ellipse_prefactor, EllipseDragPrefactor::source);
+  EXPECT_EQ(FluidSpec{}.ellipse_prefactor, EllipseDragPrefactor::source);
+  EXPECT_EQ(stokes_drag_params(FluidSpec{}).ellipse_prefactor, EllipseDragPrefactor::source);
 }
 
 // The ellipse law against an independent body-frame construction: rotate the
@@ -267,37 +270,46 @@ TEST(StokesDrag, EllipseForceIsDiagonalInTheBodyFrame) {
   for (int trial = 0; trial < 200; ++trial) {
     const double b = rng.uniform(0.2, 1.0), alpha = rng.uniform(1.0, 10.0),
                  theta = rng.uniform(-kPi, kPi);
-    for (auto scaling : {DragScaling::source, DragScaling::diameter}) {
-      const auto law = EllipseDrag::make({0.8, scaling}, alpha * b, b);
+    for (auto scaling : {DragScaling::source, DragScaling::diameter})
+    for (auto prefactor : {EllipseDragPrefactor::source, EllipseDragPrefactor::disc}) {
+      const auto law = EllipseDrag::make({0.8, scaling, prefactor}, alpha * b, b);
+      const double literal = prefactor == EllipseDragPrefactor::source ? 2.0 : 1.0;  // 6 pi, 8 pi a b
       const LocalFlow f{rng.vec(1), rng.uniform(-1, 1)};
       const RigidVelocity v{rng.vec(1), rng.uniform(-1, 1)};
       const Eigen::Rotation2Dd rot(theta);
       const Eigen::Vector2d slip_body = rot.inverse() * (f.u - v.u);
-      const double kf = 3 * kPi * 0.8 * (scaling == DragScaling::diameter ? 2 * alpha * b : 1.0);
+      const double kf = literal * 3 * kPi * 0.8 * (scaling == DragScaling::diameter ? 2 * alpha * b : 1.0);
       const Eigen::Vector2d expect =
           kf * (rot * Eigen::Vector2d(law.c.c_fa * slip_body.x(), law.c.c_fb * slip_body.y()));
       const auto w = law.drag(f, v, theta);
       EXPECT_LE((w.force - expect).norm(), 1e-14 * (1 + expect.norm()));
       const double ex = std::cos(theta), ey = std::sin(theta);
       const double t_expect =
-          4 * kPi * 0.8 * (alpha * b) * b *
+          literal * 4 * kPi * 0.8 * (alpha * b) * b *
           ((law.c.c_Ma * ex * ex + law.c.c_Mb * ey * ey) * f.omega - law.c.c_Mr * v.omega);
       EXPECT_NEAR(w.torque, t_expect, 1e-14 * (1 + std::abs(t_expect)));
     }
   }
 }
 
-// alpha = 1, a = b = d/2: 6 pi eta_f a = 3 pi eta_f d and 4 pi eta_f a b =
-// pi eta_f d^2, so the ellipse law is the disc law (to rounding of the
-// prefactor products), in both scalings, at every orientation.
+// alpha = 1, a = b = d/2, with the disc-consistent prefactors: 6 pi eta_f a =
+// 3 pi eta_f d and 4 pi eta_f a b = pi eta_f d^2, so the ellipse law is the
+// disc law (to rounding of the prefactor products), in both scalings, at
+// every orientation; with the source's literal ones it is twice the disc's.
 TEST(StokesDrag, EllipseAtAlphaOneIsTheDisc) {
   Rng rng;
   for (int trial = 0; trial < 100; ++trial) {
     const double d = rng.uniform(0.5, 2.0), theta = rng.uniform(-kPi, kPi);
     for (auto scaling : {DragScaling::source, DragScaling::diameter}) {
-      const StokesDragParams p{rng.uniform(0.1, 3.0), scaling};
+      const StokesDragParams p{rng.uniform(0.1, 3.0), scaling, EllipseDragPrefactor::disc};
       const auto disc = DiscDrag::make(p, d);
       const auto ell = EllipseDrag::make(p, d / 2, d / 2);
+      StokesDragParams literal = p;
+      literal.ellipse_prefactor = EllipseDragPrefactor::source;
+      const auto twice = EllipseDrag::make(literal, d / 2, d / 2);
+      EXPECT_EQ(twice.force_coeff, 2 * ell.force_coeff);
+      EXPECT_EQ(twice.torque_coeff, 2 * ell.torque_coeff);
+      EXPECT_EQ(DiscDrag::make(literal, d).force_coeff, disc.force_coeff);  // discs: no such option
       const LocalFlow f{rng.vec(1), rng.uniform(-1, 1)};
       const RigidVelocity v{rng.vec(1), rng.uniform(-1, 1)};
       const auto wd = disc.drag(f, v, theta), we = ell.drag(f, v, theta);
@@ -323,7 +335,7 @@ TEST(StokesDrag, EllipseAtAlphaOneIsTheDisc) {
 TEST(StokesDrag, NearlyCircularEllipseDepartsFromTheDiscOnlyAtFirstOrder) {
   const double alpha = 1.0 + 1e-8, delta = alpha - 1.0, b = 0.5, d = 2 * b;
   for (auto scaling : {DragScaling::source, DragScaling::diameter}) {
-    const StokesDragParams p{1.3, scaling};
+    const StokesDragParams p{1.3, scaling, EllipseDragPrefactor::disc};
     const auto disc = DiscDrag::make(p, d);
     const auto ell = EllipseDrag::make(p, alpha * b, b);
     const double grows = scaling == DragScaling::diameter ? 1.0 : 0.0;  // K_F = 3 pi eta (2a)

@@ -269,6 +269,11 @@ TEST(IterateCommand, BadFilesAreRefusedBeforeAnythingRuns) {
           std::string t = tiny_iteration();
           t.replace(t.find("kind = \"bidisperse\""), 19, "kind = \"mono\"");
           return t;
+        }(),
+        [] {  // two species of one size
+          std::string t = tiny_iteration();
+          t.replace(t.find("size_ratio = 1.5"), 16, "size_ratio = 1.0");
+          return t;
         }()}) {
     const auto file = dir.write("bad.toml", text);
     EXPECT_EQ(iterate_command(options(file, out, 1)), 2) << text;

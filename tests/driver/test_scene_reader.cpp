@@ -286,6 +286,7 @@ TEST(SceneReader, RestoringForceIsReadAndRefusedWithOneSpeciesOrWithoutWalls) {
   EXPECT_TRUE(contains(e.message, "big_area_fraction"));
   e = only_error("[sizes]\nsize_ratio = 1.0\n[restoring]\nkind = \"harmonic\"\n");
   EXPECT_EQ(e.key, "restoring.kind");
+  EXPECT_EQ(e.line, 4);
   EXPECT_TRUE(contains(e.message, "size_ratio = 1"));
   e = only_error("[cell]\nboundary = \"lees_edwards\"\nn_particles = 400\nwidth = 18\npacking_fraction = 0.8\n"
                  "[restoring]\nkind = \"harmonic\"\n");
@@ -373,6 +374,23 @@ TEST(SceneReader, OverdampedSuspensionNeedsFluidNoDashpotAndTheViscousNumber) {
   EXPECT_EQ(e.key, "fluid.lubrication");
   // Inertial with a fluid may use J.
   EXPECT_NO_THROW(read_scene_string("[fluid]\nkind = \"stokes\"\n[drive]\ncontrol = \"viscous_number\"\n"));
+}
+
+TEST(SceneReader, EllipseDragPrefactorDefaultsToTheSourceAndIsRefusedForDiscs) {
+  const std::string ellipses =
+      kSuspension + "[sizes]\nshape = \"ellipse\"\naspect_ratio = 3.0\n[integration]\ndt_over_tv = 0.01\n";
+  const Scene literal = read_scene_string(ellipses);
+  EXPECT_EQ(literal.fluid.ellipse_prefactor, EllipseDragPrefactor::source);
+  const Scene disc = read_scene_string(replace(ellipses, "kind = \"stokes\"\n", "kind = \"stokes\"\nellipse_prefactor = \"disc\"\n"));
+  EXPECT_EQ(disc.fluid.ellipse_prefactor, EllipseDragPrefactor::disc);
+  expect_same(read_scene_string(scene_to_toml(disc)), disc);
+  auto e = only_error(replace(ellipses, "kind = \"stokes\"\n", "kind = \"stokes\"\nellipse_prefactor = \"half\"\n"));
+  EXPECT_EQ(e.key, "fluid.ellipse_prefactor");
+  EXPECT_TRUE(contains(e.message, "disc"));
+  e = only_error(replace(kSuspension, "kind = \"stokes\"\n", "kind = \"stokes\"\nellipse_prefactor = \"disc\"\n"));
+  EXPECT_EQ(e.key, "fluid.ellipse_prefactor");
+  EXPECT_EQ(e.line, 5);  // the key's line, after [fluid] and kind
+  EXPECT_TRUE(contains(e.message, "sizes.shape = \"disc\""));
 }
 
 // The overdamped limit, independently: dt <= t_v / (6 (1 + 1.75 k_t/k_n)) for
@@ -584,7 +602,7 @@ TEST(SceneReader, RoundTripOfANonDefaultScene) {
   s.walls.top_mass_factor = 2.5;
   s.walls.drag_factor = 0.75;
   s.dynamics.kind = DynamicsKind::overdamped;
-  s.fluid = {FluidKind::stokes, 0.3, DragScaling::diameter, false, 0.07};
+  s.fluid = {FluidKind::stokes, 0.3, DragScaling::diameter, EllipseDragPrefactor::disc, false, 0.07};
   s.drive = {DriveKind::oscillatory, RateControl::viscous_number, 1e-3, 0.05, 0.25};
   s.gravity = {GravityKind::linear, 0.123456789012345};
   s.integration.dt_over_tc = 0.015;
