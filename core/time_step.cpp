@@ -42,10 +42,23 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
                         : verlet_step_limit_for_damping(m, kn, kt_over_kn, normal.damping_ratio, 6, {});
     ts.limit_reason = "the velocity-Verlet stability limit";
     if (s.fluid.kind == FluidKind::stokes) {
-      const double drag_limit = m / drag.force_coeff;
+      // Explicit drag multiplies a velocity by (1 - K dt / m) per step (a spin
+      // by 1 - K_T dt / I): stable below 2 m / K, limited at half of it, for
+      // the stiffest mode of the smallest particle, translation or rotation.
+      // Discs: I = m d^2 / 8, K_T = pi eta_f d^2; ellipses: I = m (a^2 + b^2)
+      // / 4 with the largest translational resistance and the rotational one.
+      double drag_limit = 0;
+      if (ellipses) {
+        const SemiAxes ax = semi_axes(s.sizes, d_small);
+        const EllipseDrag e = EllipseDrag::make(fluid, ax.a, ax.b);
+        const double inertia = m * (ax.a * ax.a + ax.b * ax.b) / 4.0;
+        drag_limit = std::min(m / (e.force_coeff * std::max(e.c.c_fa, e.c.c_fb)), inertia / (e.torque_coeff * e.c.c_Mr));
+      } else {
+        drag_limit = std::min(m / drag.force_coeff, (m * d_small * d_small / 8.0) / drag.torque_coeff);
+      }
       if (drag_limit < ts.limit) {
         ts.limit = drag_limit;
-        ts.limit_reason = "the explicit Stokes-drag limit m / K_F of the smallest disc";
+        ts.limit_reason = "the explicit Stokes-drag limit min(m / K_F, I / K_T) of the smallest particle";
       }
       if (s.fluid.lubrication) {
         // The pair bound over 6 saturated neighbours (Gershgorin, as for the springs).

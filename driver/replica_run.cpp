@@ -127,18 +127,19 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
         summary[to] = {it->second.first * scale, it->second.second * scale};
     return;
   }
-  std::vector<double> t, sigma, pressure;
+  std::vector<double> t, sigma, pressure, z;
   for (const Sample& s : samples) {
     t.push_back(s.time);
     sigma.push_back(s.wall_shear);
-    pressure.push_back(s.wall_pressure);
+    pressure.push_back(s.wall_pressure);  // in units of the imposed P
+    z.push_back(s.z);
   }
   if (t.size() < 2) return;
   OscillatoryOptions options;
   options.eta_f = eta_unit;
   options.min_periods = 0;
   options.min_strain = scene.sampling.start_strain;
-  periods = oscillatory_response(t, sigma, pressure, drive.oscillation, options).periods;
+  periods = oscillatory_response(t, sigma, pressure, drive.oscillation, options, z).periods;
   if (periods.empty()) return;
   auto mean_and_error = [&](double OscillatoryPeriod::*field, double scale) -> std::pair<double, double> {
     std::vector<double> v;
@@ -152,6 +153,8 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
   summary["eta_double_prime"] = mean_and_error(&OscillatoryPeriod::eta2, 1.0 / eta_unit);
   summary["abs_eta_star"] = mean_and_error(&OscillatoryPeriod::abs_eta, 1.0 / eta_unit);
   summary["J_prime"] = mean_and_error(&OscillatoryPeriod::J_prime, 1.0);
+  summary["J_prime_imposed"] = mean_and_error(&OscillatoryPeriod::J_prime_imposed, 1.0);
+  summary["z_rate_weighted"] = mean_and_error(&OscillatoryPeriod::z_rate_weighted, 1.0);
   summary["periods"] = {static_cast<double>(periods.size()), 0.0};
 }
 

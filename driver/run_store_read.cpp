@@ -91,11 +91,13 @@ Provenance read_provenance(hid_t file) {
   return p;
 }
 
-// Time-series columns added within format version 2: a file written before
-// them lacks them and reads them as the Sample's default, NaN (no restoring
-// force), which is what such a run had.
+// Columns added within format version 2 (time series: the restoring force;
+// per-period table: J'_0 and Z_|gamma_dot|): a file written before them lacks
+// them and reads them as the row's default, NaN (no restoring force, no such
+// measurement), which is what such a run had.
 bool added_within_version(const std::string& name) {
-  return name == "restoring_force_big" || name == "restoring_force_small" || name == "restoring_force_big_reduced";
+  return name == "restoring_force_big" || name == "restoring_force_small" || name == "restoring_force_big_reduced" ||
+         name == "J_prime_imposed" || name == "z_rate_weighted";
 }
 
 // A table of rows written column by column: the integer column `key` (one

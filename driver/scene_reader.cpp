@@ -252,7 +252,8 @@ void visit_scene(S& s, V& v) {
   v.choice("drag_scaling", s.fluid.drag_scaling, drag_scalings,
            "Stokes force prefactor: source = 3 pi eta_f for every size, diameter = 3 pi eta_f d_i");
   v.choice("ellipse_prefactor", s.fluid.ellipse_prefactor, ellipse_prefactors,
-           "ellipses: source = the literal 6 pi eta_f, 8 pi eta_f a b; disc = their halves (alpha = 1 is the disc)");
+           "ellipses: source = the literal 6 pi eta_f, 8 pi eta_f a b; disc = their halves (alpha = 1 is the disc); "
+           "discs ignore it");
   v.field("lubrication", s.fluid.lubrication, "pair lubrication forces (PHYSICS.md section 3); off as in the source");
   v.field("lubrication_regularisation", s.fluid.lubrication_regularisation, open_closed(0, 0.5),
           "delta in <d>: lubrication forces ~ 1 / (h + delta)");
@@ -570,11 +571,6 @@ class SceneReader {
     if (ok({"fluid.lubrication", "sizes.shape"}) && s.fluid.lubrication && s.sizes.shape == ParticleShape::ellipse)
       error_on("fluid.lubrication", "lubrication is implemented for discs only (its pair geometry and resistance "
                                     "matrix assume circles): set lubrication = false for ellipses");
-    // (the default is what a resolved disc scene writes, so it reads back)
-    if (ok({"fluid.ellipse_prefactor", "sizes.shape"}) && s.sizes.shape != ParticleShape::ellipse &&
-        s.fluid.ellipse_prefactor != EllipseDragPrefactor::source)
-      error_on("fluid.ellipse_prefactor", "'ellipse_prefactor' sets the drag of ellipses, and sizes.shape = \"disc\": "
-                                          "a disc's drag is K_F and pi eta_f d^2 (drag_scaling): remove the key");
     if (ok({"fluid.lubrication", "fluid.kind"}) && s.fluid.lubrication && !wet && !overdamped)
       error_on("fluid.lubrication", "lubrication is a fluid force: set fluid.kind = \"stokes\" or lubrication = false");
 

@@ -34,6 +34,8 @@ const std::vector<OscillatoryColumn>& oscillatory_columns() {
       {"eta_double_prime", "P time", &OscillatoryPeriod::eta2},
       {"abs_eta_star", "P time", &OscillatoryPeriod::abs_eta},
       {"J_prime", "1", &OscillatoryPeriod::J_prime},
+      {"J_prime_imposed", "1", &OscillatoryPeriod::J_prime_imposed},
+      {"z_rate_weighted", "1", &OscillatoryPeriod::z_rate_weighted},
   };
   return columns;
 }
@@ -55,7 +57,7 @@ double interpolate(std::span<const double> t, std::span<const double> y, double 
 }
 
 struct PeriodIntegrals {
-  double sigma_cos = 0, sigma_sin = 0, cos2 = 0, sin2 = 0, rate2_over_p = 0;
+  double sigma_cos = 0, sigma_sin = 0, cos2 = 0, sin2 = 0, rate2_over_p = 0, z_abs_rate = 0;
   bool pressure_positive = true;
 };
 
@@ -64,11 +66,17 @@ struct PeriodIntegrals {
 OscillatoryResult oscillatory_response(std::span<const double> t, std::span<const double> sigma_xy,
                                        std::span<const double> pressure,
                                        const OscillatoryDrive& drive,
-                                       const OscillatoryOptions& options) {
+                                       const OscillatoryOptions& options,
+                                       std::span<const double> coordination) {
   const std::size_t n = t.size();
   require(sigma_xy.size() == n && pressure.size() == n,
           "t, sigma_xy and P must have the same length (" + std::to_string(n) + ", " +
               std::to_string(sigma_xy.size()) + ", " + std::to_string(pressure.size()) + ")");
+  const bool with_z = !coordination.empty();
+  require(!with_z || coordination.size() == n,
+          "Z must be empty or have the length of t (" + std::to_string(coordination.size()) + ", " +
+              std::to_string(n) + ")");
+  require(options.imposed_pressure > 0, "the imposed pressure must be > 0");
   require(n >= 2, "need at least two samples");
   for (std::size_t i = 1; i < n; ++i)
     require(t[i] > t[i - 1], "sample times must increase strictly (t[" + std::to_string(i) +
@@ -112,15 +120,15 @@ OscillatoryResult oscillatory_response(std::span<const double> t, std::span<cons
     // Nodes: the period start, the samples strictly inside, the period end.
     PeriodIntegrals q;
     double tau_prev = 0;
-    double f_prev[5] = {0, 0, 0, 0, 0};
+    double f_prev[6] = {0, 0, 0, 0, 0, 0};
     bool first = true;
-    auto node = [&](double tau, double sigma, double p) {
+    auto node = [&](double tau, double sigma, double p, double z) {
       // Phase measured from this period's start: cos(omega (t - t0)) = cos(omega (t - ta)).
       const double ph = omega * (tau - ta);
       const double c = std::cos(ph), s = std::sin(ph);
       const double rate = rate0 * c;
       if (!(p > 0)) q.pressure_positive = false;
-      const double f[5] = {sigma * c, sigma * s, c * c, s * s, rate * rate / p};
+      const double f[6] = {sigma * c, sigma * s, c * c, s * s, rate * rate / p, z * std::abs(rate)};
       if (!first) {
         const double hw = 0.5 * (tau - tau_prev);
         q.sigma_cos += hw * (f[0] + f_prev[0]);
@@ -128,16 +136,19 @@ OscillatoryResult oscillatory_response(std::span<const double> t, std::span<cons
         q.cos2 += hw * (f[2] + f_prev[2]);
         q.sin2 += hw * (f[3] + f_prev[3]);
         q.rate2_over_p += hw * (f[4] + f_prev[4]);
+        q.z_abs_rate += hw * (f[5] + f_prev[5]);
       }
-      std::copy(f, f + 5, f_prev);
+      std::copy(f, f + 6, f_prev);
       tau_prev = tau;
       first = false;
     };
-    node(ta, interpolate(t, sigma_xy, ta), interpolate(t, pressure, ta));
+    auto z_at = [&](double tau) { return with_z ? interpolate(t, coordination, tau) : 0.0; };
+    node(ta, interpolate(t, sigma_xy, ta), interpolate(t, pressure, ta), z_at(ta));
     const auto interior =
         static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), ta) - t.begin());
-    for (std::size_t i = interior; i < first_after; ++i) node(t[i], sigma_xy[i], pressure[i]);
-    node(tb, interpolate(t, sigma_xy, tb), interpolate(t, pressure, tb));
+    for (std::size_t i = interior; i < first_after; ++i)
+      node(t[i], sigma_xy[i], pressure[i], with_z ? coordination[i] : 0.0);
+    node(tb, interpolate(t, sigma_xy, tb), interpolate(t, pressure, tb), z_at(tb));
 
     OscillatoryPeriod r;
     r.index = k;
@@ -147,6 +158,10 @@ OscillatoryResult oscillatory_response(std::span<const double> t, std::span<cons
     r.abs_eta = std::hypot(r.eta1, r.eta2);
     r.J_prime = q.pressure_positive ? options.eta_f * q.rate2_over_p / strain_per_period
                                     : std::numeric_limits<double>::quiet_NaN();
+    r.J_prime_imposed = options.eta_f * rate0 * std::numbers::pi / (4.0 * options.imposed_pressure);
+    // int |gamma_dot| dt over the period is exactly 4 gamma0; the weight |gamma_dot|
+    // has kinks at the reversals, where the rule keeps its O(h^2) error.
+    if (with_z) r.z_rate_weighted = q.z_abs_rate / strain_per_period;
     r.accumulated_strain = strain_per_period * static_cast<double>(k);
     result.periods.push_back(r);
   }

@@ -5,7 +5,10 @@
 //   eta'' = int sigma_xy sin(omega t) dt / (gamma_dot0 int sin^2(omega t) dt)
 //   |eta*| = sqrt(eta'^2 + eta''^2)
 //   J' = eta_f int (gamma_dot / P) gamma_dot dt / int |gamma_dot| dt
-// (J' = eta_f gamma_dot0 pi / (4P) at constant P), gamma_dot0 = omega gamma0.
+// with the measured P(t) (the source's definition), and with the imposed P0,
+// J'_0 = eta_f gamma_dot0 pi / (4 P0), gamma_dot0 = omega gamma0;
+//   Z_|gamma_dot| = int Z |gamma_dot| dt / int |gamma_dot| dt
+// (Paper I plots |eta*| against it).
 // sigma_xy must have the sign of the drive: a Newtonian fluid gives
 // sigma_xy = +eta gamma_dot (Sample::shear's convention, when gamma_dot > 0
 // moves the top wall in +x); an elastic solid, sigma = G gamma, gives eta'' = G/omega.
@@ -51,6 +54,7 @@ struct OscillatoryDrive {
 // strain of >= 10" is min_periods = 10 or min_strain = 10 (4 gamma0 per period).
 struct OscillatoryOptions {
   double eta_f = 1;               // fluid viscosity, for J'
+  double imposed_pressure = 1;    // P0, in the units of the pressure series, for J'_0
   std::int64_t min_periods = 10;  // skip periods with index < this
   double min_strain = 0;          // skip periods starting at Gamma < this
   std::size_t min_samples_per_period =
@@ -62,7 +66,10 @@ struct OscillatoryPeriod {
   double t_start = 0;             // t0 + kT
   double eta1 = 0, eta2 = 0;      // eta', eta'' (stress x time; divide by eta_f for eta/eta_f)
   double abs_eta = 0;             // |eta*|
-  double J_prime = 0;             // NaN if P <= 0 anywhere in the period
+  double J_prime = 0;             // with the measured P(t); NaN if P <= 0 anywhere in the period
+  double J_prime_imposed = std::numeric_limits<double>::quiet_NaN();  // J'_0, with the imposed P0
+  // Z_|gamma_dot|; NaN without a coordination series
+  double z_rate_weighted = std::numeric_limits<double>::quiet_NaN();
   double accumulated_strain = 0;  // the strain Gamma at t_start = 4 gamma0 k (the results column's name)
 };
 
@@ -83,7 +90,8 @@ struct OscillatoryResult {
   double mean_eta1 = kNaN, mean_eta2 = kNaN, mean_abs_eta = kNaN, mean_J_prime = kNaN;
 };
 
-// Samples (t_k, sigma_xy(t_k), P(t_k)), t strictly increasing, at least two.
+// Samples (t_k, sigma_xy(t_k), P(t_k)) and optionally Z(t_k) (empty: no
+// Z_|gamma_dot|), t strictly increasing, at least two.
 // Only periods wholly covered by the samples are measured (ends within 1e-9 T
 // of the first/last sample count as covered, for times accumulated in floating
 // point). Throws std::invalid_argument on malformed input, a non-positive omega
@@ -91,6 +99,7 @@ struct OscillatoryResult {
 OscillatoryResult oscillatory_response(std::span<const double> t, std::span<const double> sigma_xy,
                                        std::span<const double> pressure,
                                        const OscillatoryDrive& drive,
-                                       const OscillatoryOptions& options = {});
+                                       const OscillatoryOptions& options = {},
+                                       std::span<const double> coordination = {});
 
 }  // namespace rheo2d

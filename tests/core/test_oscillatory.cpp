@@ -242,6 +242,41 @@ TEST(Oscillatory, JPrimeAgainstClosedForms) {
   EXPECT_GT(std::abs(j_mod - j_const), 1e-3 * j_const);  // the modulation matters
 }
 
+// J'_0 = eta_f gamma_dot0 pi / (4 P0) with the imposed P0, beside the measured
+// J' of a modulated P(t); and Z_|gamma_dot| of Z(t) = Z0 + Z1 cos(2 omega t):
+// int (Z0 + Z1 cos 2 theta) |cos theta| dtheta = 4 Z0 + (4/3) Z1 over a turn,
+// so Z_|gamma_dot| = Z0 + Z1 / 3, the phases of fast shear weighted up (the
+// plain time mean would be Z0). On 2000 uniform samples per period the
+// weight's kinks fall on nodes and the rule's error is ~(omega h)^2 / 12 ~ 1e-6.
+TEST(Oscillatory, ImposedJPrimeAndRateWeightedCoordination) {
+  const OscillatoryDrive d{0.3, 1.3, 0.0};
+  const double T = d.period(), r0 = d.shear_rate_amplitude();
+  OscillatoryOptions o = all_periods();
+  o.eta_f = 0.5;
+  o.imposed_pressure = 2.0;
+  const double z0 = 4.1, z1 = 0.9;
+  const Series s = sample(uniform_grid(T, 2000, 3), [](double) { return 0.0; },
+                          [&](double tk) { return 2.0 * (1 + 0.3 * std::cos(2 * d.omega * tk)); });
+  std::vector<double> z;
+  for (double tk : s.t) z.push_back(z0 + z1 * std::cos(2 * d.omega * tk));
+  const auto r = oscillatory_response(s.t, s.sigma, s.p, d, o, z);
+  ASSERT_EQ(r.periods.size(), 3u);
+  const double j0 = 0.5 * r0 * kPi / (4 * 2.0);
+  for (const auto& period : r.periods) {
+    EXPECT_NEAR(period.J_prime_imposed, j0, 1e-15 * j0);
+    EXPECT_GT(std::abs(period.J_prime - j0), 1e-3 * j0);  // the measured one sees P(t)
+    EXPECT_NEAR(period.z_rate_weighted, z0 + z1 / 3, 1e-5 * z0);
+  }
+  // Without a coordination series there is no Z_|gamma_dot|, not a zero.
+  const auto without = oscillatory_response(s.t, s.sigma, s.p, d, o);
+  EXPECT_TRUE(std::isnan(without.periods[0].z_rate_weighted));
+  EXPECT_EQ(without.periods[0].J_prime_imposed, r.periods[0].J_prime_imposed);
+  z.pop_back();
+  EXPECT_THROW(oscillatory_response(s.t, s.sigma, s.p, d, o, z), std::invalid_argument);
+  o.imposed_pressure = 0.0;
+  EXPECT_THROW(oscillatory_response(s.t, s.sigma, s.p, d, o), std::invalid_argument);
+}
+
 // Only complete periods: samples from 0.3 T to 5.6 T hold periods 1..4.
 // Times accumulated as j * dt may end an ulp short of n T; that still counts.
 TEST(Oscillatory, IncompletePeriodsAreIgnored) {

@@ -10,10 +10,17 @@
 // exactly x_n = x0 cos(n theta), cos theta = 1 - w^2/2: amplitude x0, never
 // more. Above the limit an eigenvalue has modulus > 1 (2.43 per step at
 // w = 2.2 undamped).
+#include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <string>
 #include <vector>
 
+#include "fluid/stokes_drag.hpp"
+#include "replica.hpp"
+#include "size_distribution.hpp"
 #include "test_helpers.hpp"
+#include "time_step.hpp"
 
 namespace rheo2d::test {
 namespace {
@@ -202,3 +209,98 @@ TEST(HertzPackingStability, FarAboveTheStressScaleTheLimitDoesNotHold) {
 
 }  // namespace
 }  // namespace rheo2d::test
+
+namespace rheo2d {
+namespace {
+
+// An inertial scene in a viscous fluid (eta_f = 100: the explicit drag, not
+// the contacts, limits the step), of discs or alpha = 3 ellipses.
+Scene viscous_inertial_scene(ParticleShape shape, EllipseDragPrefactor prefactor) {
+  Scene s;
+  s.cell.n_particles = 120;
+  s.cell.width = 12.0;
+  s.sizes.kind = SizeKind::mono;
+  s.sizes.shape = shape;
+  if (shape == ParticleShape::ellipse) s.sizes.aspect_ratio = 3.0;
+  s.contact.kn_over_P = 1e4;
+  s.contact.restitution = 0.5;
+  s.contact.friction = 0.0;
+  s.fluid.kind = FluidKind::stokes;
+  s.fluid.viscosity = 100.0;
+  s.fluid.ellipse_prefactor = prefactor;
+  s.drive.control = RateControl::viscous_number;
+  s.drive.viscous_number = 0.1;
+  s.preparation.swell_time = 2.0;  // a loose settling: the step is what is tested
+  s.preparation.rest_kinetic = 1e-5;
+  s.sampling.total_strain = 0.3;
+  s.sampling.start_strain = 0.1;
+  s.sampling.every_strain = 0.05;
+  return s;
+}
+
+// Explicit drag multiplies a velocity by 1 - K dt / m per step and a spin by
+// 1 - K_T dt / I: the limit is half of the smaller 2 m / K, here written out
+// from the drag laws. For a disc the spin binds, I / K_T = d^2 / (32 eta_f)
+// against m / K_F = d^2 / (12 eta_f); the ellipse's source prefactors halve
+// its limit against the disc-consistent ones.
+TEST(DragStepLimit, TheStiffestDragModeOfTheSmallestParticleLimitsAnInertialStep) {
+  const Scene disc = viscous_inertial_scene(ParticleShape::disc, EllipseDragPrefactor::source);
+  const double d = smallest_diameter(disc.sizes), eta = disc.fluid.viscosity;
+  const TimeStep ts = choose_time_step(disc, d);
+  EXPECT_NE(ts.limit_reason.find("Stokes-drag"), std::string::npos) << ts.limit_reason;
+  EXPECT_NEAR(ts.limit, d * d / (32 * eta), 1e-12 * ts.limit);
+
+  double limit[2];
+  for (auto prefactor : {EllipseDragPrefactor::source, EllipseDragPrefactor::disc}) {
+    const Scene s = viscous_inertial_scene(ParticleShape::ellipse, prefactor);
+    const double de = smallest_diameter(s.sizes);
+    const SemiAxes ax = semi_axes(s.sizes, de);
+    const EllipseDragCoefficients c = ellipse_drag_coefficients(3.0);
+    const double literal = prefactor == EllipseDragPrefactor::source ? 2.0 : 1.0;
+    const double m = std::numbers::pi * ax.a * ax.b, inertia = m * (ax.a * ax.a + ax.b * ax.b) / 4;
+    const double kf = literal * 3 * std::numbers::pi * eta * std::max(c.c_fa, c.c_fb);
+    const double kt = literal * 4 * std::numbers::pi * eta * ax.a * ax.b * c.c_Mr;
+    const TimeStep te = choose_time_step(s, de);
+    EXPECT_NE(te.limit_reason.find("Stokes-drag"), std::string::npos) << te.limit_reason;
+    EXPECT_NEAR(te.limit, std::min(m / kf, inertia / kt), 1e-12 * te.limit);
+    limit[prefactor == EllipseDragPrefactor::source ? 0 : 1] = te.limit;
+  }
+  EXPECT_NEAR(limit[0], limit[1] / 2, 1e-12 * limit[1]);
+}
+
+// At 0.9 times that limit the scene runs; at the translational m / K_F alone
+// (the stiffer spin ignored) a disc packing would blow up, and an alpha = 3
+// ellipse one under the source prefactors too.
+TEST(DragStepLimit, ViscousInertialScenesRunJustBelowTheLimit) {
+  for (auto shape : {ParticleShape::disc, ParticleShape::ellipse}) {
+    Scene s = viscous_inertial_scene(shape, EllipseDragPrefactor::source);
+    const TimeStep ts = choose_time_step(s, smallest_diameter(s.sizes));
+    // Prepared at the default step (the preparation is dry), sheared at 0.9 x the limit.
+    Replica source(s, 5);
+    source.prepare();
+    s.integration.dt_over_tc = 0.9 * ts.limit / ts.unit;
+    Replica r(s, 5);
+    r.start_from(source.state());
+    // A mode past its limit grows by |1 - K dt / m| > 1 per step: a few
+    // hundred steps blow it up (measured: ~180 at the translational limit).
+    EXPECT_NO_THROW(r.step(3000)) << (shape == ParticleShape::disc ? "discs" : "ellipses");
+    const Sample last = r.sample();
+    EXPECT_TRUE(std::isfinite(last.phi));
+    EXPECT_GT(last.phi, 0.5);
+  }
+}
+
+// The scene's fluid reaches the drag laws whole.
+TEST(DragStepLimit, StokesDragParamsCarryEveryFluidKey) {
+  FluidSpec f;
+  f.viscosity = 2.5;
+  f.drag_scaling = DragScaling::diameter;
+  f.ellipse_prefactor = EllipseDragPrefactor::disc;
+  const StokesDragParams p = stokes_drag_params(f);
+  EXPECT_EQ(p.eta_f, 2.5);
+  EXPECT_EQ(p.scaling, DragScaling::diameter);
+  EXPECT_EQ(p.ellipse_prefactor, EllipseDragPrefactor::disc);
+}
+
+}  // namespace
+}  // namespace rheo2d

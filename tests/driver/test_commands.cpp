@@ -14,12 +14,15 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "temp_dir.hpp"
 #include "commands.hpp"
+#include "drive.hpp"
+#include "scene_reader.hpp"
 #include "run_store.hpp"
 #include "version.hpp"
 
@@ -105,6 +108,55 @@ TEST(RunCommand, SmallSceneWritesCompleteConsistentFile) {
   const double shear_steps = static_cast<double>(r.provenance.shear_particle_steps) / 120;
   EXPECT_GE(r.provenance.shear_list_builds, 1);
   EXPECT_LT(r.provenance.shear_list_builds, shear_steps / 10);
+}
+
+// An oscillatory run's per-period table and summary carry J' with the wall's
+// P(t) and with the imposed P (eta_f gamma_dot0 pi / 4 in units of P), and
+// Z_|gamma_dot|, a weighted mean of the samples' Z over the period (so
+// between their extremes), their means in the summary.
+TEST(RunCommand, OscillatoryRunReportsBothJPrimesAndTheRateWeightedCoordination) {
+  TempDir dir;
+  const std::string scene = std::string(kTinyScene) + R"(
+[fluid]
+kind = "stokes"
+[integration]
+dt_over_tc = 0.02
+)";
+  std::string text = scene;
+  text.replace(text.find("[drive]\ninertial_number = 0.2"), 29,
+               "[drive]\nkind = \"oscillatory\"\namplitude = 0.05\ninertial_number = 0.2");
+  text.replace(text.find("total_strain = 1.0"), 18, "total_strain = 2.8");
+  text.replace(text.find("start_strain = 0.4"), 18, "start_strain = 2.0\nper_period = 20");  // after 10 periods
+  RunOptions o;
+  o.scene_path = dir.write("osc.toml", text).string();
+  o.output_path = (dir.path / "osc.h5").string();
+  o.seed = 3;
+  o.progress_seconds = 1e9;
+  ASSERT_EQ(run_command(o), 0);
+  const RunResult r = read_run(o.output_path);
+  const Scene sc = read_scene_string(r.provenance.scene_toml);
+  const OscillatoryDrive d = make_shear_drive(sc).oscillation;
+  const double j0 = sc.fluid.viscosity * d.shear_rate_amplitude() * std::numbers::pi / 4;
+  ASSERT_GE(r.periods.size(), 3u);  // strain 2.0 to 2.8 at 0.2 per period
+  double z_sum = 0;
+  for (const auto& per : r.periods) {
+    EXPECT_NEAR(per.J_prime_imposed, j0, 1e-12 * j0);
+    double lo = 1e300, hi = -1e300;
+    bool loaded = true;  // the wall pressure positive throughout: else J' (with P(t)) is NaN
+    for (const auto& s : r.samples)
+      if (s.time >= per.t_start - 1e-12 && s.time <= per.t_start + d.period() + 1e-12) {
+        lo = std::min(lo, s.z), hi = std::max(hi, s.z);
+        loaded = loaded && s.wall_pressure > 0;
+      }
+    EXPECT_EQ(std::isfinite(per.J_prime), loaded);
+    EXPECT_GE(per.z_rate_weighted, lo);
+    EXPECT_LE(per.z_rate_weighted, hi);
+    z_sum += per.z_rate_weighted;
+  }
+  ASSERT_TRUE(r.summary.count("J_prime_imposed"));
+  ASSERT_TRUE(r.summary.count("z_rate_weighted"));
+  EXPECT_NEAR(r.summary.at("J_prime_imposed").first, j0, 1e-12 * j0);
+  EXPECT_NEAR(r.summary.at("z_rate_weighted").first, z_sum / static_cast<double>(r.periods.size()), 1e-12);
 }
 
 // Counts the run's progress lines ("strain 0.15/500.00 (0%), ...", one per

@@ -376,7 +376,7 @@ TEST(SceneReader, OverdampedSuspensionNeedsFluidNoDashpotAndTheViscousNumber) {
   EXPECT_NO_THROW(read_scene_string("[fluid]\nkind = \"stokes\"\n[drive]\ncontrol = \"viscous_number\"\n"));
 }
 
-TEST(SceneReader, EllipseDragPrefactorDefaultsToTheSourceAndIsRefusedForDiscs) {
+TEST(SceneReader, EllipseDragPrefactorDefaultsToTheSourceAndDiscsIgnoreIt) {
   const std::string ellipses =
       kSuspension + "[sizes]\nshape = \"ellipse\"\naspect_ratio = 3.0\n[integration]\ndt_over_tv = 0.01\n";
   const Scene literal = read_scene_string(ellipses);
@@ -387,10 +387,11 @@ TEST(SceneReader, EllipseDragPrefactorDefaultsToTheSourceAndIsRefusedForDiscs) {
   auto e = only_error(replace(ellipses, "kind = \"stokes\"\n", "kind = \"stokes\"\nellipse_prefactor = \"half\"\n"));
   EXPECT_EQ(e.key, "fluid.ellipse_prefactor");
   EXPECT_TRUE(contains(e.message, "disc"));
-  e = only_error(replace(kSuspension, "kind = \"stokes\"\n", "kind = \"stokes\"\nellipse_prefactor = \"disc\"\n"));
-  EXPECT_EQ(e.key, "fluid.ellipse_prefactor");
-  EXPECT_EQ(e.line, 5);  // the key's line, after [fluid] and kind
-  EXPECT_TRUE(contains(e.message, "sizes.shape = \"disc\""));
+  // Discs ignore it (a sweep may hold both shapes in one fluid).
+  const Scene discs = read_scene_string(
+      replace(kSuspension, "kind = \"stokes\"\n", "kind = \"stokes\"\nellipse_prefactor = \"disc\"\n"));
+  EXPECT_EQ(discs.sizes.shape, ParticleShape::disc);
+  expect_same(read_scene_string(scene_to_toml(discs)), discs);
 }
 
 // The overdamped limit, independently: dt <= t_v / (6 (1 + 1.75 k_t/k_n)) for
