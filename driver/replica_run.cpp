@@ -6,6 +6,7 @@
 #include <chrono>
 #include <optional>
 #include <cmath>
+#include <limits>
 #include <ctime>
 
 #include "block_average.hpp"
@@ -141,6 +142,10 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
   options.min_strain = scene.sampling.start_strain;
   periods = oscillatory_response(t, sigma, pressure, drive.oscillation, options, z).periods;
   if (periods.empty()) return;
+  // J' is a viscous number: without a fluid it has no meaning (the numbers
+  // would be I'-like rates under a J' label).
+  if (!wet)
+    for (auto& p : periods) p.J_prime = p.J_prime_imposed = std::numeric_limits<double>::quiet_NaN();
   auto mean_and_error = [&](double OscillatoryPeriod::*field, double scale) -> std::pair<double, double> {
     std::vector<double> v;
     for (const auto& p : periods)

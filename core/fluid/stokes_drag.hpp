@@ -7,9 +7,9 @@
 // written once and instantiated per shape.
 //
 // Prefactors, and how the ellipse reduces to the disc. The 2D laws are the 3D
-// Stokes laws with one length dropped, lengths in units of <d>; the ellipse's
-// written with EllipseDragPrefactor::disc (source doubles both of its
-// prefactors, below):
+// Stokes laws with one length dropped, lengths in units of <d>. The ellipse
+// law is written here with EllipseDragPrefactor::disc; source doubles both of
+// its prefactors (below):
 //   disc     F = K_F (u_inf - u),                          T = pi eta_f d^2 (omega_inf - omega)
 //   ellipse  F = K_F [c_fa (u_inf - u).e e + c_fb (u_inf - u).n n],
 //            T = 4 pi eta_f a b [(c_Ma e_x^2 + c_Mb e_y^2) omega_inf - c_Mr omega]

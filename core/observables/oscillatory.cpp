@@ -57,7 +57,7 @@ double interpolate(std::span<const double> t, std::span<const double> y, double 
 }
 
 struct PeriodIntegrals {
-  double sigma_cos = 0, sigma_sin = 0, cos2 = 0, sin2 = 0, rate2_over_p = 0, z_abs_rate = 0;
+  double sigma_cos = 0, sigma_sin = 0, cos2 = 0, sin2 = 0, rate2_over_p = 0, z_abs_rate = 0, abs_rate = 0;
   bool pressure_positive = true;
 };
 
@@ -120,7 +120,7 @@ OscillatoryResult oscillatory_response(std::span<const double> t, std::span<cons
     // Nodes: the period start, the samples strictly inside, the period end.
     PeriodIntegrals q;
     double tau_prev = 0;
-    double f_prev[6] = {0, 0, 0, 0, 0, 0};
+    double f_prev[7] = {0, 0, 0, 0, 0, 0, 0};
     bool first = true;
     auto node = [&](double tau, double sigma, double p, double z) {
       // Phase measured from this period's start: cos(omega (t - t0)) = cos(omega (t - ta)).
@@ -128,7 +128,7 @@ OscillatoryResult oscillatory_response(std::span<const double> t, std::span<cons
       const double c = std::cos(ph), s = std::sin(ph);
       const double rate = rate0 * c;
       if (!(p > 0)) q.pressure_positive = false;
-      const double f[6] = {sigma * c, sigma * s, c * c, s * s, rate * rate / p, z * std::abs(rate)};
+      const double f[7] = {sigma * c, sigma * s, c * c, s * s, rate * rate / p, z * std::abs(rate), std::abs(rate)};
       if (!first) {
         const double hw = 0.5 * (tau - tau_prev);
         q.sigma_cos += hw * (f[0] + f_prev[0]);
@@ -137,8 +137,9 @@ OscillatoryResult oscillatory_response(std::span<const double> t, std::span<cons
         q.sin2 += hw * (f[3] + f_prev[3]);
         q.rate2_over_p += hw * (f[4] + f_prev[4]);
         q.z_abs_rate += hw * (f[5] + f_prev[5]);
+        q.abs_rate += hw * (f[6] + f_prev[6]);
       }
-      std::copy(f, f + 6, f_prev);
+      std::copy(f, f + 7, f_prev);
       tau_prev = tau;
       first = false;
     };
@@ -159,9 +160,11 @@ OscillatoryResult oscillatory_response(std::span<const double> t, std::span<cons
     r.J_prime = q.pressure_positive ? options.eta_f * q.rate2_over_p / strain_per_period
                                     : std::numeric_limits<double>::quiet_NaN();
     r.J_prime_imposed = options.eta_f * rate0 * std::numbers::pi / (4.0 * options.imposed_pressure);
-    // int |gamma_dot| dt over the period is exactly 4 gamma0; the weight |gamma_dot|
-    // has kinks at the reversals, where the rule keeps its O(h^2) error.
-    if (with_z) r.z_rate_weighted = q.z_abs_rate / strain_per_period;
+    // Both integrals by the same rule on the same nodes, so the weights sum
+    // to 1 (a constant Z is returned exactly): the weight |gamma_dot| has
+    // kinks at the reversals, where the rule's error in either alone is
+    // ~1 % at 20 samples per period.
+    if (with_z) r.z_rate_weighted = q.z_abs_rate / q.abs_rate;
     r.accumulated_strain = strain_per_period * static_cast<double>(k);
     result.periods.push_back(r);
   }

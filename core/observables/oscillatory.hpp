@@ -8,7 +8,8 @@
 // with the measured P(t) (the source's definition), and with the imposed P0,
 // J'_0 = eta_f gamma_dot0 pi / (4 P0), gamma_dot0 = omega gamma0;
 //   Z_|gamma_dot| = int Z |gamma_dot| dt / int |gamma_dot| dt
-// (Paper I plots |eta*| against it).
+// (Paper I plots |eta*| against it), both integrals by the rule below (the
+// weights sum to 1).
 // sigma_xy must have the sign of the drive: a Newtonian fluid gives
 // sigma_xy = +eta gamma_dot (Sample::shear's convention, when gamma_dot > 0
 // moves the top wall in +x); an elastic solid, sigma = G gamma, gives eta'' = G/omega.

@@ -271,6 +271,16 @@ TEST(Oscillatory, ImposedJPrimeAndRateWeightedCoordination) {
   const auto without = oscillatory_response(s.t, s.sigma, s.p, d, o);
   EXPECT_TRUE(std::isnan(without.periods[0].z_rate_weighted));
   EXPECT_EQ(without.periods[0].J_prime_imposed, r.periods[0].J_prime_imposed);
+  // A constant Z comes back exactly on coarse grids too, the reversals (the
+  // weight's kinks) on nodes (20 per period) or between them (18): the
+  // weights are the rule's own, summing to 1.
+  for (int per_period : {20, 18}) {
+    const Series c = sample(uniform_grid(T, per_period, 3), [](double) { return 0.0; }, [](double) { return 1.0; });
+    OscillatoryOptions coarse = o;
+    coarse.min_samples_per_period = 16;
+    const auto rc = oscillatory_response(c.t, c.sigma, c.p, d, coarse, std::vector<double>(c.t.size(), 4.3));
+    for (const auto& period : rc.periods) EXPECT_NEAR(period.z_rate_weighted, 4.3, 1e-14 * 4.3) << per_period;
+  }
   z.pop_back();
   EXPECT_THROW(oscillatory_response(s.t, s.sigma, s.p, d, o, z), std::invalid_argument);
   o.imposed_pressure = 0.0;

@@ -282,11 +282,22 @@ TEST(DragStepLimit, ViscousInertialScenesRunJustBelowTheLimit) {
     Replica r(s, 5);
     r.start_from(source.state());
     // A mode past its limit grows by |1 - K dt / m| > 1 per step: a few
-    // hundred steps blow it up (measured: ~180 at the translational limit).
+    // hundred to a few thousand steps blow it up.
     EXPECT_NO_THROW(r.step(3000)) << (shape == ParticleShape::disc ? "discs" : "ellipses");
     const Sample last = r.sample();
     EXPECT_TRUE(std::isfinite(last.phi));
     EXPECT_GT(last.phi, 0.5);
+    if (shape == ParticleShape::disc) {
+      // Frictionless discs feel no torque but the drag's: their spins relax
+      // to the fluid's -gamma_dot / 2 (a spin past its limit would instead
+      // grow by 1.4x per step from the start).
+      const ParticleState st = r.state();
+      const double rate = last.shear_rate;
+      for (std::size_t i = 0; i < st.omega.size(); ++i) {
+        if (st.group[i] != 0) continue;
+        ASSERT_LT(std::abs(st.omega[i] + rate / 2), 10 * std::abs(rate)) << i;
+      }
+    }
   }
 }
 
