@@ -163,6 +163,25 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
   summary["periods"] = {static_cast<double>(periods.size()), 0.0};
 }
 
+const std::vector<std::string>& summary_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n{"mu",      "wall_mu",         "samples",        "viscosity", "wall_viscosity",
+                               "eta_prime", "eta_double_prime", "abs_eta_star", "J_prime",   "J_prime_imposed",
+                               "z_rate_weighted", "periods", "steady_window_missing", "sampling_start_strain",
+                               "sampling_start_local_strain"};
+    for (const auto& c : sample_columns()) {
+      const std::string name = c.name;
+      if (name == "strain") continue;
+      n.push_back(name);
+      if (name.starts_with("restoring_force")) n.push_back(name + "_sd");
+    }
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+    return n;
+  }();
+  return names;
+}
+
 RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::uint64_t seed,
                       const RunHooks& hooks, RunResult* partial, const ParticleState* start) {
   RunResult result;

@@ -61,6 +61,11 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
                      std::map<std::string, std::pair<double, double>>& summary,
                      std::vector<OscillatoryPeriod>& periods);
 
+// Every name a run's summary can hold (summarise_samples and
+// summarise_drive together, sorted): what a sweep's [[fit]] may name as
+// summary.<name>.
+const std::vector<std::string>& summary_names();
+
 std::string utc_now();
 std::string host_name();
 

@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -18,8 +19,10 @@
 #include <sstream>
 #include <tuple>
 
+#include "replica_run.hpp"
 #include "seeds.hpp"
 #include "size_distribution.hpp"
+#include "sweep_store.hpp"
 #include "drive.hpp"
 #include "text_format.hpp"
 #include "time_step.hpp"
@@ -135,12 +138,14 @@ class SweepParser {
     read_top_level(root);
     if (sweep_tbl_) read_sweep_table(sweep);
     if (iterate_tbl_) read_iterate_table(sweep);
+    if (fit_node_) read_fit_tables(sweep);
     read_base(root, sweep);
     plan_points();
     check_listed_points();
 
     if (!planned_.empty()) check_points();
     if (sweep.iterate) check_iterated_points(*sweep.iterate);
+    check_fit_axes(sweep);
     throw_if_errors();
 
     sweep.points = std::move(points_);
@@ -194,9 +199,13 @@ class SweepParser {
   // --- the top level: [sweep] and an optional inline [scene]
 
   void read_top_level(const toml::table& root) {
-    static const std::vector<std::string> known{"sweep", "scene", "iterate"};
+    static const std::vector<std::string> known{"sweep", "scene", "iterate", "fit"};
     for (auto&& [k, node] : root) {
       const std::string key(k.str());
+      if (key == "fit") {
+        fit_node_ = &node;
+        continue;
+      }
       if (key == "iterate") {
         iterate_tbl_ = node.as_table();
         iterate_pos_ = pos_of(node.source());
@@ -386,6 +395,159 @@ class SweepParser {
             "'round_start_strain' = " + toml_float(it.round_start_strain) + " must be below round_total_strain = " +
                 toml_float(it.round_total_strain) + ": averaging would start after the round ends");
     sweep.iterate = it;
+  }
+
+  // [[fit]]: a model across the points (CrossPointFitSpec). The axis is
+  // checked once the points are known (check_fit_axes).
+  void read_fit_tables(Sweep& sweep) {
+    const auto* list = fit_node_->as_array();
+    if (!list || !list->is_array_of_tables()) {
+      error(pos_of(fit_node_->source()), "fit",
+            "'fit' must be a list of tables: write [[fit]] sections (name, quantity, axis, model, normalise), got " +
+                describe(*fit_node_));
+      return;
+    }
+    static const std::vector<std::string> known{"name", "quantity", "axis", "model", "normalise"};
+    std::vector<std::string> fit_names;
+    for (const auto& entry : *list) {
+      const toml::table& t = *entry.as_table();
+      const Pos at = pos_of(t.source());
+      bool ok = true;
+      // A string key of this [[fit]]: its value, or nullopt (absent: an
+      // error if required; not a non-empty string: an error).
+      auto text = [&](const std::string& key, bool required) -> std::optional<std::pair<std::string, Pos>> {
+        const toml::node* n = t.get(key);
+        if (!n) {
+          if (required) {
+            error(at, "fit." + key, "[[fit]] needs " + ticked(key) + " (its keys: " + join(known, ", ") + ")");
+            ok = false;
+          }
+          return std::nullopt;
+        }
+        const auto* str = n->as_string();
+        if (!str || str->get().empty()) {
+          error(pos_of(n->source()), "fit." + key, ticked(key) + " must be a non-empty string, got " + describe(*n));
+          ok = false;
+          return std::nullopt;
+        }
+        return std::pair{str->get(), pos_of(n->source())};
+      };
+      for (auto&& [k, node] : t) {
+        const std::string key(k.str());
+        if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+        std::string msg = "unknown key " + ticked(key) + " in [[fit]]";
+        if (auto sug = did_you_mean(key, known)) msg += "; did you mean " + ticked(*sug) + "?";
+        else msg += "; known keys in [[fit]]: " + join(known, ", ");
+        error(pos_of(k.source()), "fit." + key, std::move(msg));
+        ok = false;
+      }
+      CrossPointFitSpec spec;
+      if (auto v = text("name", true)) {
+        spec.name = v->first;
+        const bool plain = std::all_of(spec.name.begin(), spec.name.end(), [](unsigned char c) {
+          return std::isalnum(c) || c == '_' || c == '-';
+        });
+        if (!plain) {
+          error(v->second, "fit.name", "'name' = \"" + spec.name + "\" names a group of the results file: use letters, "
+                "digits, '_' and '-' only");
+          ok = false;
+        }
+        if (std::find(fit_names.begin(), fit_names.end(), spec.name) != fit_names.end()) {
+          error(v->second, "fit.name", "two [[fit]] tables are named \"" + spec.name + "\": names must differ");
+          ok = false;
+        }
+        fit_names.push_back(spec.name);
+      }
+      if (auto v = text("quantity", true)) {
+        spec.quantity = v->first;
+        if (auto why = bad_quantity(spec.quantity)) {
+          error(v->second, "fit.quantity", *why);
+          ok = false;
+        }
+      }
+      if (auto v = text("axis", true)) {
+        spec.axis = v->first;
+        fit_axis_pos_.push_back(v->second);
+      } else {
+        fit_axis_pos_.push_back(at);
+      }
+      if (auto v = text("model", false)) {
+        if (v->first == "power_law") spec.model = FitModel::power_law;
+        else if (v->first == "exponential_relaxation") spec.model = FitModel::exponential_relaxation;
+        else {
+          error(v->second, "fit.model", "unknown model \"" + v->first +
+                "\"; allowed: \"power_law\" (a x^(-beta) + c), \"exponential_relaxation\" "
+                "(X_inf + (X0 - X_inf) exp(-x / G_X))");
+          ok = false;
+        }
+      }
+      if (auto v = text("normalise", false)) {
+        if (v->first == "none") spec.normalisation = Normalisation::none;
+        else if (v->first == "largest_axis_value") spec.normalisation = Normalisation::largest_axis_value;
+        else {
+          error(v->second, "fit.normalise", "unknown normalisation \"" + v->first +
+                "\"; allowed: \"none\", \"largest_axis_value\" (each group divided by its value at its largest "
+                "axis value)");
+          ok = false;
+        }
+      }
+      if (!ok) {
+        fit_axis_pos_.pop_back();
+        continue;
+      }
+      sweep.fits.push_back(std::move(spec));
+    }
+    if (iterate_tbl_ && !sweep.fits.empty())
+      error(pos_of(fit_node_->source()), "fit",
+            "[[fit]] is made by rheo2d sweep when it assembles the points; an [iterate] file's rounds have no such "
+            "step: fit the iteration's points with a sweep file of their own");
+  }
+
+  // Why `q` is not a quantity a [[fit]] can take, or nullopt.
+  static std::optional<std::string> bad_quantity(const std::string& q) {
+    const std::string form = "; write \"summary.<name>\" (a summary mean, e.g. summary.phi) or "
+                             "\"fits.<series>.<parameter>\" (a point's relaxation fit, e.g. fits.s2.G_X)";
+    if (q.starts_with("summary.")) {
+      const std::string name = q.substr(8);
+      const auto& names = summary_names();
+      if (std::find(names.begin(), names.end(), name) != names.end()) return std::nullopt;
+      std::string msg = "unknown summary quantity \"" + name + "\"";
+      if (auto sug = did_you_mean(name, names)) return msg + "; did you mean \"summary." + *sug + "\"?";
+      return msg + "; the summary names: " + join(names, ", ");
+    }
+    if (q.starts_with("fits.")) {
+      const std::string rest = q.substr(5);
+      const auto dot = rest.find('.');
+      const auto& series = relaxation_fitted_series();
+      const std::vector<std::string> params = parameter_names(FitModel::exponential_relaxation);
+      const std::string s = rest.substr(0, dot), p = dot == std::string::npos ? "" : rest.substr(dot + 1);
+      if (std::find(series.begin(), series.end(), s) == series.end()) {
+        std::string msg = "no relaxation fit of a series \"" + s + "\"";
+        if (auto sug = did_you_mean(s, series)) return msg + "; did you mean \"" + *sug + "\"?";
+        return msg + "; the fitted series: " + join(series, ", ");
+      }
+      if (std::find(params.begin(), params.end(), p) == params.end())
+        return "the relaxation fit of " + s + " has no parameter \"" + p + "\"; its parameters: " + join(params, ", ");
+      return std::nullopt;
+    }
+    return "unknown quantity \"" + q + "\"" + form;
+  }
+
+  // Each [[fit]]'s axis must be a key the sweep varies.
+  void check_fit_axes(const Sweep& sweep) {
+    std::vector<std::string> swept;
+    for (const SweepPoint& p : points_)
+      for (const auto& kv : p.parameters)
+        if (std::find(swept.begin(), swept.end(), kv.first) == swept.end()) swept.push_back(kv.first);
+    for (std::size_t f = 0; f < sweep.fits.size(); ++f) {
+      const std::string& axis = sweep.fits[f].axis;
+      if (std::find(swept.begin(), swept.end(), axis) != swept.end()) continue;
+      std::string msg = "the axis \"" + axis + "\" is not a key the sweep varies";
+      if (auto sug = did_you_mean(axis, swept)) msg += "; did you mean \"" + *sug + "\"?";
+      else if (swept.empty()) msg += ": the sweep has no axes or listed points";
+      else msg += "; the swept keys: " + join(swept, ", ");
+      error(fit_axis_pos_[f], "fit.axis", std::move(msg));
+    }
   }
 
   // The Iterative method needs, at every point, a segregating gravity flow
@@ -916,6 +1078,8 @@ class SweepParser {
   const toml::table* inline_scene_ = nullptr;
   const toml::table* iterate_tbl_ = nullptr;
   Pos iterate_pos_;
+  const toml::node* fit_node_ = nullptr;
+  std::vector<Pos> fit_axis_pos_;  // per accepted [[fit]], its axis's position
   Pos sweep_pos_, scene_table_pos_, scene_file_pos_;
   bool has_scene_file_ = false;
   std::string scene_file_;

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "cross_point_fit.hpp"
 #include "scene.hpp"
 #include "scene_reader.hpp"  // SceneError, SceneValidationError
 
@@ -56,6 +57,17 @@ struct IterationSpec {
   double round_start_strain = std::numeric_limits<double>::quiet_NaN();
 };
 
+// A model fitted across the sweep's points ([[fit]], docs/sweep-reference.md):
+// `quantity` per point against the swept key `axis`, one fit per group of
+// points that agree in every other swept key.
+struct CrossPointFitSpec {
+  std::string name;      // the group /fits/<name> of the results file
+  std::string quantity;  // "summary.<name>" or "fits.<series>.<parameter>"
+  std::string axis;      // a swept scene key
+  FitModel model = FitModel::power_law;
+  Normalisation normalisation = Normalisation::none;
+};
+
 struct Sweep {
   std::string name;
   std::string source_file;      // the sweep file as named (source_name for strings)
@@ -66,6 +78,7 @@ struct Sweep {
   std::vector<SweepPoint> points;  // grid (first axis slowest), then listed points in file order
   std::vector<SweepTask> tasks;    // point-major: tasks[point * replicas + replica]
   std::optional<IterationSpec> iterate;  // the file's [iterate] table, if it has one
+  std::vector<CrossPointFitSpec> fits;   // the file's [[fit]] tables, in file order
 };
 
 // Throws SceneValidationError (also when a file cannot be read or is not

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "ensemble.hpp"
+#include "cross_point_fit.hpp"
 #include "fits.hpp"
 #include "h5/h5_handle.hpp"
 #include "observables/orientation.hpp"
@@ -20,6 +21,11 @@
 namespace rheo2d {
 
 namespace fs = std::filesystem;
+
+const std::vector<std::string>& relaxation_fitted_series() {
+  static const std::vector<std::string> names{"phi", "z", "s2", "mean_abs_angle"};
+  return names;
+}
 
 std::string parts_directory(const std::string& output) { return output + ".parts"; }
 
@@ -105,7 +111,6 @@ std::string unquoted(const std::string& s) {
 // fitted is <|theta'|>, a plain scalar; director_angle is not fitted: it is
 // an axis modulo 180 degrees, and an exponential in a folded angle would
 // jump at the fold.
-constexpr const char* kFitted[] = {"phi", "z", "s2", "mean_abs_angle"};
 
 struct PointReduction {
   ScalarEnsemble scalars;
@@ -165,16 +170,27 @@ void write_orientation(hid_t ensemble, const PointReduction& red) {
   }
 }
 
-void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed) {
-  // Relaxation from the start of shear of every kFitted series the point
-  // has: X_inf, X0, Gamma_X.
+// What a point contributes to the cross-point fits: its parameters, its
+// summary means and errors, and its relaxation fits' parameters (NaN where
+// the relaxation is not detectable).
+struct PointValues {
+  std::map<std::string, std::pair<double, double>> values;  // "summary.phi", "fits.s2.G_X" -> mean, error
+  std::map<std::string, std::string> excluded;               // quantity -> why it has no value
+};
+
+void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed, PointValues& out) {
+  // Relaxation from the start of shear of every fitted series the point
+  // has: X_inf, X0, Gamma_X, and whether the relaxation is detectable.
   const SeriesEnsemble& series = red.series;
   h5::Group fits = h5::create_group(ensemble, "fits");
   h5::set_attribute(fits, "model", "X(strain) = X_inf + (X0 - X_inf) exp(-strain / Gamma_X)");
   h5::set_attribute(fits, "note",
                     "fitted to the ensemble mean, weighted by its standard error where known; "
-                    "bootstrap_errors: sd over 200 resamples of the replicas (NaN with fewer than 2)");
-  for (const char* name : kFitted) {
+                    "bootstrap_errors: sd over 200 resamples of the replicas (NaN with fewer than 2); "
+                    "detectable = 0: no detectable relaxation (reason in verdict), values and errors NaN, "
+                    "the optimiser's result in fit_values and fit_errors");
+  const std::vector<std::string> names = parameter_names(FitModel::exponential_relaxation);
+  for (const std::string& name : relaxation_fitted_series()) {
     if (!series.contains(name)) continue;
     const auto mean = series.mean(name);
     const auto err = series.standard_error(name);
@@ -187,14 +203,6 @@ void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed) {
     }
     const bool weighted = !s.empty() && std::all_of(s.begin(), s.end(), [](double v) { return v > 0; });
     const FitResult f = fit_exponential_relaxation(view(x), view(y), weighted ? view(s) : std::span<const double>{});
-    h5::Group g = h5::create_group(fits, name);
-    h5::set_attribute(g, "parameters", parameter_names(FitModel::exponential_relaxation));
-    h5::set_attribute_array<double>(g, "values", view(f.params));
-    h5::set_attribute_array<double>(g, "errors", view(f.errors));
-    h5::set_attribute(g, "chi2", f.chi2);
-    h5::set_attribute<std::int32_t>(g, "dof", f.dof);
-    h5::set_attribute<std::int32_t>(g, "converged", f.converged ? 1 : 0);
-    h5::set_attribute(g, "message", f.message);
     std::vector<double> boot(f.params.size(), NAN);
     const auto it = red.on_grid.find(name);
     if (f.converged && it != red.on_grid.end() && it->second.size() >= 2) {
@@ -202,7 +210,127 @@ void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed) {
                                               it->second, 200, seed);
       if (b.ok) boot = b.errors;
     }
-    h5::set_attribute_array<double>(g, "bootstrap_errors", view(boot));
+    // The simulated strain: the last grid point the ensemble has a value at.
+    const RelaxationVerdict v = assess_relaxation(f, view(boot), x.empty() ? NAN : x.back());
+    std::vector<double> values(f.params.size(), NAN), errors(f.params.size(), NAN);
+    if (v.detectable) {
+      values = f.params;
+      errors = f.errors;
+    }
+    h5::Group g = h5::create_group(fits, name);
+    h5::set_attribute(g, "parameters", names);
+    h5::set_attribute_array<double>(g, "values", view(values));
+    h5::set_attribute_array<double>(g, "errors", view(errors));
+    h5::set_attribute_array<double>(g, "bootstrap_errors", view(v.detectable ? boot : errors));
+    h5::set_attribute<std::int32_t>(g, "detectable", v.detectable ? 1 : 0);
+    h5::set_attribute(g, "verdict", v.detectable ? std::string("relaxes") : "no detectable relaxation: " + v.reason);
+    h5::set_attribute_array<double>(g, "fit_values", view(f.params));
+    h5::set_attribute_array<double>(g, "fit_errors", view(f.errors));
+    h5::set_attribute(g, "simulated_strain", x.empty() ? NAN : x.back());
+    h5::set_attribute(g, "chi2", f.chi2);
+    h5::set_attribute<std::int32_t>(g, "dof", f.dof);
+    h5::set_attribute<std::int32_t>(g, "converged", f.converged ? 1 : 0);
+    h5::set_attribute(g, "message", f.message);
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const std::string q = "fits." + name + "." + names[k];
+      if (v.detectable) out.values[q] = {f.params[k], v.errors[k]};
+      else out.excluded[q] = "no detectable relaxation of " + name + ": " + v.reason;
+    }
+  }
+}
+
+// The label of the group a point belongs to in a fit against `axis`: every
+// other swept key with the point's value ("(base)" for a key the point does
+// not set: a listed point that leaves it at the base scene's value).
+std::string group_label(const Sweep& sweep, const SweepPoint& pt, const std::string& axis) {
+  std::vector<std::string> keys;
+  for (const auto& p : sweep.points)
+    for (const auto& kv : p.parameters)
+      if (kv.first != axis && std::find(keys.begin(), keys.end(), kv.first) == keys.end()) keys.push_back(kv.first);
+  std::string label;
+  for (const auto& key : keys) {
+    std::string value = "(base)";
+    for (const auto& kv : pt.parameters)
+      if (kv.first == key) value = unquoted(kv.second);
+    label += (label.empty() ? "" : ", ") + key + " = " + value;
+  }
+  return label.empty() ? "all points" : label;
+}
+
+// /fits/<name>: each [[fit]] of the sweep file, one subgroup per group.
+void write_cross_point_fits(hid_t file, const Sweep& sweep, const std::vector<PointValues>& per_point) {
+  if (sweep.fits.empty()) return;
+  h5::Group root = h5::create_group(file, "fits");
+  h5::set_attribute(root, "note",
+                    "models fitted across the points ([[fit]] of the sweep file, docs/sweep-reference.md): one "
+                    "subgroup per group of points that agree in every swept key but the axis");
+  for (const CrossPointFitSpec& spec : sweep.fits) {
+    std::vector<AxisSample> samples;
+    for (const SweepPoint& pt : sweep.points) {
+      AxisSample a;
+      a.group = group_label(sweep, pt, spec.axis);
+      a.point = pt.index;
+      a.x = NAN;
+      for (const auto& kv : pt.parameters)
+        if (kv.first == spec.axis && !numeric_literal(kv.second, a.x)) a.x = NAN;
+      const PointValues& pv = per_point[static_cast<std::size_t>(pt.index)];
+      a.y = a.sigma = NAN;
+      if (const auto it = pv.values.find(spec.quantity); it != pv.values.end()) {
+        a.y = it->second.first;
+        a.sigma = it->second.second;
+      } else if (const auto ex = pv.excluded.find(spec.quantity); ex != pv.excluded.end()) {
+        a.excluded = ex->second;
+      } else {
+        a.excluded = "the point has no " + spec.quantity;
+      }
+      if (a.excluded.empty() && std::isnan(a.x)) a.excluded = "the point does not set " + spec.axis + " to a number";
+      samples.push_back(std::move(a));
+    }
+    const auto groups = fit_across_points(spec.model, samples, spec.normalisation);
+    h5::Group f = h5::create_group(root, spec.name);
+    h5::set_attribute(f, "quantity", spec.quantity);
+    h5::set_attribute(f, "axis", spec.axis);
+    h5::set_attribute(f, "model", spec.model == FitModel::power_law ? std::string("y = a x^(-beta) + c")
+                                                                    : std::string("y = X_inf + (X0 - X_inf) exp(-x / G_X)"));
+    h5::set_attribute(f, "normalise", spec.normalisation == Normalisation::none ? std::string("none")
+                                                                                 : std::string("largest_axis_value"));
+    h5::set_attribute(f, "parameters", parameter_names(spec.model));
+    for (std::size_t k = 0; k < groups.size(); ++k) {
+      const GroupFit& gf = groups[k];
+      char gname[32];
+      std::snprintf(gname, sizeof gname, "g%03zu", k);
+      h5::Group g = h5::create_group(f, gname);
+      h5::set_attribute(g, "group", gf.group);
+      h5::set_attribute_array<double>(g, "values", view(gf.fit.params));
+      h5::set_attribute_array<double>(g, "errors", view(gf.fit.errors));
+      h5::set_attribute(g, "chi2", gf.fit.chi2);
+      h5::set_attribute<std::int32_t>(g, "dof", gf.fit.dof);
+      h5::set_attribute<std::int32_t>(g, "converged", gf.fit.converged ? 1 : 0);
+      h5::set_attribute<std::int32_t>(g, "weighted", gf.weighted ? 1 : 0);
+      h5::set_attribute(g, "message", gf.fit.message);
+      h5::set_attribute(g, "reference", gf.reference);
+      h5::set_attribute(g, "reference_stderr", gf.reference_error);
+      std::vector<std::int64_t> point;
+      std::vector<std::int32_t> used;
+      std::vector<double> x, value, value_err;
+      std::vector<std::string> why;
+      for (const AxisSample& a : gf.samples) {
+        point.push_back(a.point);
+        used.push_back(a.excluded.empty() ? 1 : 0);
+        x.push_back(a.x);
+        value.push_back(a.excluded.empty() || std::isfinite(a.y) ? a.y : NAN);
+        value_err.push_back(std::isfinite(a.sigma) && a.sigma > 0 ? a.sigma : NAN);
+        why.push_back(a.excluded);
+      }
+      h5::write_dataset<std::int64_t>(g, "point", {point.data(), point.size()});
+      h5::write_dataset<double>(g, "x", view(x));
+      h5::write_dataset<double>(g, "value", view(value));
+      h5::write_dataset<double>(g, "value_stderr", view(value_err));
+      h5::write_dataset<double>(g, "y", view(gf.y));
+      h5::write_dataset<double>(g, "y_stderr", view(gf.sigma));
+      h5::write_dataset<std::int32_t>(g, "used", {used.data(), used.size()});
+      h5::write_strings(g, "excluded", why);
+    }
   }
 }
 
@@ -240,6 +368,7 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
 
     h5::Group points = h5::create_group(file, "points");
     std::int64_t total_steps = 0;
+    std::vector<PointValues> per_point(sweep.points.size());
     for (const auto& pt : sweep.points) {
       char pname[32];
       std::snprintf(pname, sizeof pname, "p%04d", pt.index);
@@ -308,7 +437,7 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
           // A column with no value at all (the orientation of discs) is not a series.
           if (s.x.size() >= 2 && any_finite) se[c.name] = std::move(s);
         }
-        for (const char* name : kFitted)
+        for (const std::string& name : relaxation_fitted_series())
           if (se.count(name))
             red.on_grid[name].push_back(interpolate_onto(red.series.grid(), se[name].x, se[name].y));
         if (se.count(kDirector))
@@ -356,6 +485,8 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
             err.push_back(red.scalars.count(n) > 1 ? red.scalars.standard_error(n) : NAN);
             count.push_back(static_cast<double>(red.scalars.count(n)));
           }
+        for (std::size_t k = 0; k < names.size(); ++k)
+          per_point[static_cast<std::size_t>(pt.index)].values["summary." + names[k]] = {mean[k], err[k]};
         h5::write_strings(s, "names", names);
         h5::write_dataset<double>(s, "mean", view(mean));
         h5::write_dataset<double>(s, "stderr", view(err));
@@ -399,7 +530,8 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
         }
       }
       if (ok > 0) write_orientation(ens, red);
-      if (ok > 0) write_fits(ens, red, sweep.seed + static_cast<std::uint64_t>(pt.index));
+      PointValues& pv = per_point[static_cast<std::size_t>(pt.index)];
+      if (ok > 0) write_fits(ens, red, sweep.seed + static_cast<std::uint64_t>(pt.index), pv);
     }
 
     {
@@ -443,6 +575,7 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
       h5::write_dataset<std::int64_t>(f, "replica", {fail_replica.data(), fail_replica.size()});
       h5::write_strings(f, "status", fail_what);
     }
+    write_cross_point_fits(file, sweep, per_point);
     h5::Group p = h5::open_group(file, "provenance");
     h5::set_attribute<std::int64_t>(p, "particle_steps", total_steps);
     h5::set_attribute<std::int32_t>(p, "failed_tasks", static_cast<std::int32_t>(fail_task.size()));

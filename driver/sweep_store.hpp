@@ -22,6 +22,10 @@ inline constexpr const char* kSweepFormat = "rheo2d-sweep";
 // mean_abs_angle, in the replicas, the ensemble series and the fits.
 inline constexpr int kSweepFormatVersion = 2;
 
+// The time series whose relaxation each point fits (/points/pNNNN/ensemble/fits/):
+// phi, z, and for ellipses s2 and mean_abs_angle.
+const std::vector<std::string>& relaxation_fitted_series();
+
 std::string parts_directory(const std::string& output);
 std::string part_path(const std::string& parts_dir, const SweepTask& task);
 

@@ -445,3 +445,44 @@ BootstrapResult bootstrap_fit(const Fitter& fitter, std::span<const double> x,
 }
 
 }  // namespace rheo2d
+
+namespace rheo2d {
+
+RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double> bootstrap_errors,
+                                    double simulated_strain) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  RelaxationVerdict v;
+  v.relaxation_strain = v.error = nan;
+  v.errors.assign(kParams, nan);
+  constexpr std::size_t n = kParams;
+  if (!fit.converged || fit.params.size() != n || fit.errors.size() != n) {
+    v.reason = "the fit did not converge" + (fit.message.empty() ? std::string() : ": " + fit.message);
+    return v;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    v.errors[k] = fit.errors[k];
+    if (k < bootstrap_errors.size() && std::isfinite(bootstrap_errors[k]))
+      v.errors[k] = std::max(v.errors[k], bootstrap_errors[k]);
+  }
+  const double x_inf = fit.params[0], x0 = fit.params[1], g = fit.params[2];
+  const double amplitude_error = std::hypot(v.errors[0], v.errors[1]);
+  auto text = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", x);
+    return std::string(b);
+  };
+  if (!(g <= simulated_strain))
+    v.reason = "G_X = " + text(g) + " exceeds the simulated strain " + text(simulated_strain);
+  else if (!(v.errors[2] < g))
+    v.reason = "the error of G_X (" + text(v.errors[2]) + ") is not smaller than G_X = " + text(g);
+  else if (!(std::abs(x0 - x_inf) > amplitude_error))
+    v.reason = "the amplitude |X0 - X_inf| = " + text(std::abs(x0 - x_inf)) + " is not larger than its error " +
+               text(amplitude_error);
+  if (!v.reason.empty()) return v;
+  v.detectable = true;
+  v.relaxation_strain = g;
+  v.error = v.errors[2];
+  return v;
+}
+
+}  // namespace rheo2d

@@ -94,3 +94,28 @@ BootstrapResult bootstrap_fit(const Fitter& fitter, std::span<const double> x,
                               std::uint64_t seed);
 
 }  // namespace rheo2d
+
+namespace rheo2d {
+
+// Whether an exponential relaxation fit (X_inf, X0, G_X) shows a relaxation
+// the data can vouch for. Each parameter's error is the larger of its
+// covariance error and its bootstrap error (where that is finite): the
+// samples of a series are correlated, so the covariance alone is too small.
+// Not detectable, with the reason, when
+//   * the fit did not converge;
+//   * G_X exceeds the simulated strain (the run never saw the relaxation);
+//   * the error of G_X is not smaller than G_X;
+//   * the amplitude |X0 - X_inf| is not larger than its error (the errors of
+//     X0 and X_inf in quadrature): a flat series has no relaxation strain.
+// Then the strain and its error are NaN: no number is reported for it.
+struct RelaxationVerdict {
+  bool detectable = false;
+  double relaxation_strain;  // G_X, NaN unless detectable
+  double error;              // its error as above, NaN unless detectable
+  std::vector<double> errors;  // per parameter, the larger of covariance and bootstrap (NaN if the fit failed)
+  std::string reason;        // empty when detectable
+};
+RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double> bootstrap_errors,
+                                    double simulated_strain);
+
+}  // namespace rheo2d

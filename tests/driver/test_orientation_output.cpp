@@ -289,12 +289,22 @@ TEST(OrientationOutput, SweepCarriesEnsembleDistributionsAndOrientationFitsForEl
     const bool weighted = std::all_of(s.begin(), s.end(), [](double v) { return v > 0; });
     const FitResult expect = fit_exponential_relaxation(x, y, weighted ? s : std::vector<double>{});
     h5::Group g = h5::open_group(ellipses, "ensemble/fits/" + n);
+    const auto raw = h5::read_attribute_array<double>(g, "fit_values");
     const auto values = h5::read_attribute_array<double>(g, "values");
+    ASSERT_EQ(raw.size(), 3u);
     ASSERT_EQ(values.size(), 3u);
     EXPECT_EQ(h5::read_attribute<std::int32_t>(g, "converged"), expect.converged ? 1 : 0) << n;
-    for (int j = 0; j < 3; ++j)
-      EXPECT_TRUE(values[j] == expect.params[j] || (std::isnan(values[j]) && std::isnan(expect.params[j])))
-          << n << " parameter " << j << ": " << values[j] << " vs " << expect.params[j];
+    // values carry the fit only where the relaxation is detectable in this
+    // short run; otherwise NaN, the verdict saying why.
+    const bool detectable = h5::read_attribute<std::int32_t>(g, "detectable") == 1;
+    const std::string verdict = h5::read_string_attribute(g, "verdict");
+    EXPECT_EQ(verdict.starts_with("no detectable relaxation: "), !detectable) << n << ": " << verdict;
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_TRUE(raw[j] == expect.params[j] || (std::isnan(raw[j]) && std::isnan(expect.params[j])))
+          << n << " parameter " << j << ": " << raw[j] << " vs " << expect.params[j];
+      if (detectable) EXPECT_EQ(values[j], raw[j]) << n;
+      else EXPECT_TRUE(std::isnan(values[j])) << n;
+    }
   }
 
   // The ensemble director is the axial mean of the replicas' steady-state

@@ -794,5 +794,93 @@ TEST(ShippedCases, EveryCaseFileReadsAndValidates) {
   EXPECT_GE(scenes, 4);
 }
 
+// --- [[fit]]: models across the points
+
+const char* kFitAxes = R"(
+[sweep]
+[[sweep.axis]]
+key = "contact.friction"
+values = [0.1, 0.4, 1.0]
+[[sweep.axis]]
+key = "drive.inertial_number"
+values = [0.05, 0.1]
+)";
+
+TEST(SweepReader, FitTablesAreReadInFileOrder) {
+  const Sweep s = read(std::string(kFitAxes) + R"(
+[[fit]]
+name = "phi_of_friction"
+quantity = "summary.phi"
+axis = "contact.friction"
+[[fit]]
+name = "z_relaxation"
+quantity = "fits.z.G_X"
+axis = "drive.inertial_number"
+model = "exponential_relaxation"
+normalise = "largest_axis_value"
+)" + kInlineScene);
+  ASSERT_EQ(s.fits.size(), 2u);
+  EXPECT_EQ(s.fits[0].name, "phi_of_friction");
+  EXPECT_EQ(s.fits[0].quantity, "summary.phi");
+  EXPECT_EQ(s.fits[0].axis, "contact.friction");
+  EXPECT_EQ(s.fits[0].model, FitModel::power_law);          // the default
+  EXPECT_EQ(s.fits[0].normalisation, Normalisation::none);  // the default
+  EXPECT_EQ(s.fits[1].model, FitModel::exponential_relaxation);
+  EXPECT_EQ(s.fits[1].normalisation, Normalisation::largest_axis_value);
+  EXPECT_TRUE(read(std::string(kFitAxes) + kInlineScene).fits.empty());
+}
+
+TEST(SweepReader, FitErrorsNameTheKeyAndSuggest) {
+  const std::string text = std::string(kFitAxes) + R"(
+[[fit]]
+name = "a b"
+quantity = "summary.phy"
+axis = "contact.frictoin"
+modle = "power_law"
+[[fit]]
+name = "second"
+quantity = "fits.s2.gamma"
+axis = "sizes.aspect_ratio"
+model = "power"
+normalise = "max"
+[[fit]]
+quantity = "phi"
+axis = "contact.friction"
+[[fit]]
+name = "second"
+quantity = "fits.s3.G_X"
+axis = "contact.friction"
+)" + kInlineScene;
+  const auto errs = errors_of(text);
+  const std::string all = all_text(errs);
+  EXPECT_TRUE(contains(all, "fit.name: 'name' = \"a b\" names a group of the results file"));
+  EXPECT_TRUE(contains(all, "fit.quantity: unknown summary quantity \"phy\"; did you mean \"summary.phi\"?"));
+  EXPECT_TRUE(contains(all, "fit.modle: unknown key 'modle' in [[fit]]; did you mean 'model'?"));
+  EXPECT_TRUE(contains(all, "the relaxation fit of s2 has no parameter \"gamma\"; its parameters: X_inf, X0, G_X"));
+  EXPECT_TRUE(contains(all, "fit.model: unknown model \"power\""));
+  EXPECT_TRUE(contains(all, "fit.normalise: unknown normalisation \"max\""));
+  EXPECT_TRUE(contains(all, "fit.name: [[fit]] needs 'name'"));
+  EXPECT_TRUE(contains(all, "fit.quantity: unknown quantity \"phi\"; write \"summary.<name>\""));
+  EXPECT_TRUE(contains(all, "two [[fit]] tables are named \"second\""));
+  EXPECT_TRUE(contains(all, "no relaxation fit of a series \"s3\"; did you mean \"s2\"?"));
+  // The axis of a valid [[fit]] must be swept: checked with the points.
+  const std::string axis_text = std::string(kFitAxes) + R"(
+[[fit]]
+name = "f"
+quantity = "summary.phi"
+axis = "contact.frictoin"
+)" + kInlineScene;
+  const SceneError e = only_error(axis_text);
+  EXPECT_EQ(e.key, "fit.axis");
+  expect_at(e, axis_text, "\"contact.frictoin\"");
+  EXPECT_TRUE(contains(e.message, "the axis \"contact.frictoin\" is not a key the sweep varies; did you mean "
+                                  "\"contact.friction\"?"));
+  const SceneError none = only_error(std::string("[sweep]\n[[fit]]\nname = \"f\"\nquantity = \"summary.mu\"\n"
+                                                 "axis = \"contact.friction\"\n") + kInlineScene);
+  EXPECT_TRUE(contains(none.message, "the sweep has no axes or listed points"));
+  const SceneError table = only_error(std::string(kFitAxes) + "[fit]\nname = \"f\"\n" + kInlineScene);
+  EXPECT_TRUE(contains(table.message, "'fit' must be a list of tables: write [[fit]] sections"));
+}
+
 }  // namespace
 }  // namespace rheo2d
