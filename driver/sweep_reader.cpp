@@ -407,7 +407,7 @@ class SweepParser {
                 describe(*fit_node_));
       return;
     }
-    static const std::vector<std::string> known{"name", "quantity", "axis", "model", "normalise"};
+    static const std::vector<std::string> known{"name", "quantity", "axis", "model", "normalise", "group_by"};
     std::vector<std::string> fit_names;
     for (const auto& entry : *list) {
       const toml::table& t = *entry.as_table();
@@ -471,6 +471,22 @@ class SweepParser {
       } else {
         fit_axis_pos_.push_back(at);
       }
+      if (const toml::node* n = t.get("group_by")) {
+        spec.group_by_given = true;
+        const auto* arr = n->as_array();
+        bool strings = arr != nullptr;
+        if (arr) {
+          for (const auto& e : *arr) {
+            if (const auto* str = e.as_string(); str && !str->get().empty()) spec.group_by.push_back(str->get());
+            else strings = false;
+          }
+        }
+        if (!strings) {
+          error(pos_of(n->source()), "fit.group_by",
+                "'group_by' must be a list of swept scene keys (e.g. [\"contact.friction\"]), got " + describe(*n));
+          ok = false;
+        }
+      }
       if (auto v = text("model", false)) {
         if (v->first == "power_law") spec.model = FitModel::power_law;
         else if (v->first == "exponential_relaxation") spec.model = FitModel::exponential_relaxation;
@@ -533,7 +549,7 @@ class SweepParser {
     return "unknown quantity \"" + q + "\"" + form;
   }
 
-  // Each [[fit]]'s axis must be a key the sweep varies.
+  // Each [[fit]]'s axis and group_by keys must be keys the sweep varies.
   void check_fit_axes(const Sweep& sweep) {
     std::vector<std::string> swept;
     for (const SweepPoint& p : points_)
@@ -548,6 +564,14 @@ class SweepParser {
       else msg += "; the swept keys: " + join(swept, ", ");
       error(fit_axis_pos_[f], "fit.axis", std::move(msg));
     }
+    for (std::size_t f = 0; f < sweep.fits.size(); ++f)
+      for (const std::string& key : sweep.fits[f].group_by) {
+        if (key == sweep.fits[f].axis)
+          error(fit_axis_pos_[f], "fit.group_by", "'group_by' names the axis \"" + key + "\": a group holds points along it");
+        else if (std::find(swept.begin(), swept.end(), key) == swept.end())
+          error(fit_axis_pos_[f], "fit.group_by", "'group_by' names \"" + key + "\", which the sweep does not vary" +
+                (swept.empty() ? std::string() : "; the swept keys: " + join(swept, ", ")));
+      }
   }
 
   // The Iterative method needs, at every point, a segregating gravity flow

@@ -59,11 +59,13 @@ struct IterationSpec {
 
 // A model fitted across the sweep's points ([[fit]], docs/sweep-reference.md):
 // `quantity` per point against the swept key `axis`, one fit per group of
-// points that agree in every other swept key.
+// points that agree in the `group_by` keys (by default every other swept key).
 struct CrossPointFitSpec {
   std::string name;      // the group /fits/<name> of the results file
   std::string quantity;  // "summary.<name>" or "fits.<series>.<parameter>"
   std::string axis;      // a swept scene key
+  std::vector<std::string> group_by;  // swept keys that define the groups; empty: every swept key but the axis
+  bool group_by_given = false;        // group_by = [] (one group of all points) differs from no group_by
   FitModel model = FitModel::power_law;
   Normalisation normalisation = Normalisation::none;
 };

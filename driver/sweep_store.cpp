@@ -239,14 +239,17 @@ void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed, P
   }
 }
 
-// The label of the group a point belongs to in a fit against `axis`: every
-// other swept key with the point's value ("(base)" for a key the point does
-// not set: a listed point that leaves it at the base scene's value).
-std::string group_label(const Sweep& sweep, const SweepPoint& pt, const std::string& axis) {
-  std::vector<std::string> keys;
-  for (const auto& p : sweep.points)
-    for (const auto& kv : p.parameters)
-      if (kv.first != axis && std::find(keys.begin(), keys.end(), kv.first) == keys.end()) keys.push_back(kv.first);
+// The label of the group a point belongs to in a fit: the spec's group_by
+// keys, or by default every swept key but the axis, with the point's values
+// ("(base)" for a key the point does not set: a listed point that leaves it
+// at the base scene's value).
+std::string group_label(const Sweep& sweep, const SweepPoint& pt, const CrossPointFitSpec& spec) {
+  std::vector<std::string> keys = spec.group_by;
+  if (!spec.group_by_given)
+    for (const auto& p : sweep.points)
+      for (const auto& kv : p.parameters)
+        if (kv.first != spec.axis && std::find(keys.begin(), keys.end(), kv.first) == keys.end())
+          keys.push_back(kv.first);
   std::string label;
   for (const auto& key : keys) {
     std::string value = "(base)";
@@ -268,7 +271,7 @@ void write_cross_point_fits(hid_t file, const Sweep& sweep, const std::vector<Po
     std::vector<AxisSample> samples;
     for (const SweepPoint& pt : sweep.points) {
       AxisSample a;
-      a.group = group_label(sweep, pt, spec.axis);
+      a.group = group_label(sweep, pt, spec);
       a.point = pt.index;
       a.x = NAN;
       for (const auto& kv : pt.parameters)
@@ -295,6 +298,10 @@ void write_cross_point_fits(hid_t file, const Sweep& sweep, const std::vector<Po
     h5::set_attribute(f, "normalise", spec.normalisation == Normalisation::none ? std::string("none")
                                                                                  : std::string("largest_axis_value"));
     h5::set_attribute(f, "parameters", parameter_names(spec.model));
+    std::string by;
+    for (const auto& key : spec.group_by) by += (by.empty() ? "" : ", ") + key;
+    h5::set_attribute(f, "group_by", spec.group_by_given ? (by.empty() ? std::string("(one group)") : by)
+                                                         : std::string("(every swept key but the axis)"));
     for (std::size_t k = 0; k < groups.size(); ++k) {
       const GroupFit& gf = groups[k];
       char gname[32];

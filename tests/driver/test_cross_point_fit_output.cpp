@@ -47,6 +47,12 @@ axis = "drive.inertial_number"
 normalise = "largest_axis_value"
 
 [[fit]]
+name = "phi_of_I_all"
+quantity = "summary.phi"
+axis = "drive.inertial_number"
+group_by = []
+
+[[fit]]
 name = "s2_relaxation"
 quantity = "fits.s2.G_X"
 axis = "contact.friction"
@@ -124,6 +130,14 @@ TEST(CrossPointFitOutput, EachGroupIsFittedFromThePointsStoredValues) {
     for (int j = 0; j < 3; ++j)
       EXPECT_TRUE(values[j] == direct.params[j] || (std::isnan(values[j]) && std::isnan(direct.params[j]))) << j;
   }
+
+  // group_by = []: one group of all ten points.
+  h5::Group all = h5::open_group(f, "fits/phi_of_I_all");
+  EXPECT_EQ(h5::read_string_attribute(all, "group_by"), "(one group)");
+  EXPECT_EQ(h5::read_string_attribute(h5::open_group(all, "g000"), "group"), "all points");
+  EXPECT_EQ(h5::read_dataset<std::int64_t>(all, "g000/point").size(), 10u);
+  EXPECT_FALSE(h5::exists(all, "g001"));
+  EXPECT_EQ(h5::read_string_attribute(phi, "group_by"), "(every swept key but the axis)");
 
   // The relaxation strain of phi: a point enters exactly when its own fit
   // calls the relaxation detectable, else it is listed with the point's

@@ -818,6 +818,7 @@ quantity = "fits.z.G_X"
 axis = "drive.inertial_number"
 model = "exponential_relaxation"
 normalise = "largest_axis_value"
+group_by = ["contact.friction"]
 )" + kInlineScene);
   ASSERT_EQ(s.fits.size(), 2u);
   EXPECT_EQ(s.fits[0].name, "phi_of_friction");
@@ -827,6 +828,9 @@ normalise = "largest_axis_value"
   EXPECT_EQ(s.fits[0].normalisation, Normalisation::none);  // the default
   EXPECT_EQ(s.fits[1].model, FitModel::exponential_relaxation);
   EXPECT_EQ(s.fits[1].normalisation, Normalisation::largest_axis_value);
+  EXPECT_FALSE(s.fits[0].group_by_given);
+  EXPECT_TRUE(s.fits[1].group_by_given);
+  EXPECT_EQ(s.fits[1].group_by, std::vector<std::string>{"contact.friction"});
   EXPECT_TRUE(read(std::string(kFitAxes) + kInlineScene).fits.empty());
 }
 
@@ -878,6 +882,14 @@ axis = "contact.frictoin"
   const SceneError none = only_error(std::string("[sweep]\n[[fit]]\nname = \"f\"\nquantity = \"summary.mu\"\n"
                                                  "axis = \"contact.friction\"\n") + kInlineScene);
   EXPECT_TRUE(contains(none.message, "the sweep has no axes or listed points"));
+  const auto groups = errors_of(std::string(kFitAxes) +
+                                "[[fit]]\nname = \"f\"\nquantity = \"summary.mu\"\naxis = \"contact.friction\"\n"
+                                "group_by = [\"contact.friction\", \"cell.width\"]\n"
+                                "[[fit]]\nname = \"g\"\nquantity = \"summary.mu\"\naxis = \"contact.friction\"\n"
+                                "group_by = \"drive.inertial_number\"\n" + kInlineScene);
+  EXPECT_TRUE(contains(all_text(groups), "fit.group_by: 'group_by' names the axis \"contact.friction\""));
+  EXPECT_TRUE(contains(all_text(groups), "'group_by' names \"cell.width\", which the sweep does not vary"));
+  EXPECT_TRUE(contains(all_text(groups), "'group_by' must be a list of swept scene keys"));
   const SceneError table = only_error(std::string(kFitAxes) + "[fit]\nname = \"f\"\n" + kInlineScene);
   EXPECT_TRUE(contains(table.message, "'fit' must be a list of tables: write [[fit]] sections"));
 }
