@@ -171,7 +171,7 @@ const std::vector<std::string>& summary_names() {
                                "sampling_start_local_strain"};
     for (const auto& c : sample_columns()) {
       const std::string name = c.name;
-      if (name == "strain") continue;
+      if (name == "strain" || name == "time") continue;
       n.push_back(name);
       if (name.starts_with("restoring_force")) n.push_back(name + "_sd");
     }

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -481,6 +482,12 @@ class SweepParser {
             else strings = false;
           }
         }
+        for (std::size_t a = 0; a < spec.group_by.size(); ++a)
+          for (std::size_t b = a + 1; b < spec.group_by.size(); ++b)
+            if (spec.group_by[a] == spec.group_by[b]) {
+              error(pos_of(n->source()), "fit.group_by", "'group_by' names \"" + spec.group_by[a] + "\" twice");
+              ok = false;
+            }
         if (!strings) {
           error(pos_of(n->source()), "fit.group_by",
                 "'group_by' must be a list of swept scene keys (e.g. [\"contact.friction\"]), got " + describe(*n));
@@ -526,6 +533,9 @@ class SweepParser {
     if (q.starts_with("summary.")) {
       const std::string name = q.substr(8);
       const auto& names = summary_names();
+      if (name == "director_angle")
+        return std::string("summary.director_angle is an axis modulo 180 degrees: a power law or an exponential in "
+                           "a folded angle is meaningless; fit summary.mean_abs_angle or summary.s2");
       if (std::find(names.begin(), names.end(), name) != names.end()) return std::nullopt;
       std::string msg = "unknown summary quantity \"" + name + "\"";
       if (auto sug = did_you_mean(name, names)) return msg + "; did you mean \"summary." + *sug + "\"?";
@@ -557,7 +567,20 @@ class SweepParser {
         if (std::find(swept.begin(), swept.end(), kv.first) == swept.end()) swept.push_back(kv.first);
     for (std::size_t f = 0; f < sweep.fits.size(); ++f) {
       const std::string& axis = sweep.fits[f].axis;
-      if (std::find(swept.begin(), swept.end(), axis) != swept.end()) continue;
+      if (std::find(swept.begin(), swept.end(), axis) != swept.end()) {
+        bool numeric = false;
+        for (const SweepPoint& p : points_)
+          for (const auto& kv : p.parameters)
+            if (kv.first == axis) {
+              char* end = nullptr;
+              std::strtod(kv.second.c_str(), &end);
+              numeric = numeric || (end && *end == '\0' && !kv.second.empty());
+            }
+        if (!numeric)
+          error(fit_axis_pos_[f], "fit.axis", "the axis \"" + axis + "\" takes no numeric value in the sweep: a model "
+                "needs numbers along its axis");
+        continue;
+      }
       std::string msg = "the axis \"" + axis + "\" is not a key the sweep varies";
       if (auto sug = did_you_mean(axis, swept)) msg += "; did you mean \"" + *sug + "\"?";
       else if (swept.empty()) msg += ": the sweep has no axes or listed points";

@@ -102,7 +102,7 @@ double estimated_particle_steps(const Scene& scene);
 
 // Particle-steps per second of one core, for turning estimates into times:
 // measured on a 1000-disc cell (cases/quickstart.toml) and on 1000 overdamped
-// ellipses with Stokes drag (cases/validation/ellipse_arrest.toml; an
+// ellipses with Stokes drag (cases/paper1/scene.toml; an
 // ellipse step costs several disc steps, docs/performance.md).
 inline constexpr double reference_disc_particle_steps_per_core_second = 3e7;
 inline constexpr double reference_ellipse_particle_steps_per_core_second = 4e6;

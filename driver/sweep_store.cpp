@@ -1,6 +1,7 @@
 #include "sweep_store.hpp"
 
 #include <hdf5.h>
+#include <toml++/toml.h>
 
 #include <cmath>
 #include <cstdio>
@@ -50,6 +51,21 @@ bool part_is_done(const std::string& path, const SweepTask& task, const SweepPoi
   }
 }
 
+// Two sweep files describe the same tasks when they are the same text, or the
+// same TOML once their [[fit]] tables (made at assembly from the finished
+// parts) are left out: adding or changing a fit must not cost the parts.
+bool same_points_and_tasks(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  try {
+    toml::table ta = toml::parse(a), tb = toml::parse(b);
+    ta.erase("fit");
+    tb.erase("fit");
+    return ta == tb;
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
 void prepare_parts_directory(const std::string& parts_dir, const Sweep& sweep, bool resume) {
   const fs::path dir(parts_dir), copy = dir / "sweep.toml";
   if (fs::exists(dir)) {
@@ -59,7 +75,7 @@ void prepare_parts_directory(const std::string& parts_dir, const Sweep& sweep, b
     std::ifstream in(copy);
     std::stringstream text;
     text << in.rdbuf();
-    if (!in || text.str() != sweep.sweep_toml)
+    if (!in || !same_points_and_tasks(text.str(), sweep.sweep_toml))
       throw std::runtime_error("cannot resume: the sweep file differs from the one the parts in " +
                                parts_dir + " were computed for (" + copy.string() + ")");
     for (const auto& e : fs::directory_iterator(dir))
@@ -204,14 +220,17 @@ void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed, P
     const bool weighted = !s.empty() && std::all_of(s.begin(), s.end(), [](double v) { return v > 0; });
     const FitResult f = fit_exponential_relaxation(view(x), view(y), weighted ? view(s) : std::span<const double>{});
     std::vector<double> boot(f.params.size(), NAN);
+    double boot_failed = 0;
     const auto it = red.on_grid.find(name);
-    if (f.converged && it != red.on_grid.end() && it->second.size() >= 2) {
+    const bool one_replica = it == red.on_grid.end() || it->second.size() < 2;
+    if (f.converged && !one_replica) {
       const BootstrapResult b = bootstrap_fit(FitModel::exponential_relaxation, view(series.grid()),
                                               it->second, 200, seed);
       if (b.ok) boot = b.errors;
+      boot_failed = b.resamples > 0 ? static_cast<double>(b.failed) / b.resamples : 0.0;
     }
     // The simulated strain: the last grid point the ensemble has a value at.
-    const RelaxationVerdict v = assess_relaxation(f, view(boot), x.empty() ? NAN : x.back());
+    const RelaxationVerdict v = assess_relaxation(f, view(boot), x.empty() ? NAN : x.back(), boot_failed);
     std::vector<double> values(f.params.size(), NAN), errors(f.params.size(), NAN);
     if (v.detectable) {
       values = f.params;
@@ -223,9 +242,17 @@ void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed, P
     h5::set_attribute_array<double>(g, "errors", view(errors));
     h5::set_attribute_array<double>(g, "bootstrap_errors", view(v.detectable ? boot : errors));
     h5::set_attribute<std::int32_t>(g, "detectable", v.detectable ? 1 : 0);
-    h5::set_attribute(g, "verdict", v.detectable ? std::string("relaxes") : "no detectable relaxation: " + v.reason);
+    // With one replica there is no bootstrap: the errors are the covariance
+    // ones alone, too small for a correlated series; the verdict says so.
+    const std::string caveat = one_replica ? " (one replica: covariance errors only, which understate a correlated "
+                                             "series' errors)"
+                                           : "";
+    h5::set_attribute(g, "verdict",
+                      (v.detectable ? std::string("relaxes") : "no detectable relaxation: " + v.reason) + caveat);
     h5::set_attribute_array<double>(g, "fit_values", view(f.params));
     h5::set_attribute_array<double>(g, "fit_errors", view(f.errors));
+    h5::set_attribute_array<double>(g, "fit_bootstrap_errors", view(boot));
+    h5::set_attribute(g, "bootstrap_failed_fraction", boot_failed);
     h5::set_attribute(g, "simulated_strain", x.empty() ? NAN : x.back());
     h5::set_attribute(g, "chi2", f.chi2);
     h5::set_attribute<std::int32_t>(g, "dof", f.dof);
@@ -254,7 +281,17 @@ std::string group_label(const Sweep& sweep, const SweepPoint& pt, const CrossPoi
   for (const auto& key : keys) {
     std::string value = "(base)";
     for (const auto& kv : pt.parameters)
-      if (kv.first == key) value = unquoted(kv.second);
+      if (kv.first == key) {
+        // Numbers by value (1 and 1.0 are one group), strings as written.
+        double v;
+        char b[32];
+        if (numeric_literal(kv.second, v)) {
+          std::snprintf(b, sizeof b, "%.15g", v);
+          value = b;
+        } else {
+          value = unquoted(kv.second);
+        }
+      }
     label += (label.empty() ? "" : ", ") + key + " = " + value;
   }
   return label.empty() ? "all points" : label;
@@ -286,7 +323,12 @@ void write_cross_point_fits(hid_t file, const Sweep& sweep, const std::vector<Po
       } else {
         a.excluded = "the point has no " + spec.quantity;
       }
-      if (a.excluded.empty() && std::isnan(a.x)) a.excluded = "the point does not set " + spec.axis + " to a number";
+      if (a.excluded.empty() && std::isnan(a.x)) {
+        bool sets = false;
+        for (const auto& kv : pt.parameters) sets = sets || kv.first == spec.axis;
+        a.excluded = sets ? "the point sets " + spec.axis + " to a value that is not a number"
+                          : "the point leaves " + spec.axis + " at the base scene's value (set it in the point to use it)";
+      }
       samples.push_back(std::move(a));
     }
     const auto groups = fit_across_points(spec.model, samples, spec.normalisation);
@@ -325,7 +367,7 @@ void write_cross_point_fits(hid_t file, const Sweep& sweep, const std::vector<Po
         point.push_back(a.point);
         used.push_back(a.excluded.empty() ? 1 : 0);
         x.push_back(a.x);
-        value.push_back(a.excluded.empty() || std::isfinite(a.y) ? a.y : NAN);
+        value.push_back(a.y);
         value_err.push_back(std::isfinite(a.sigma) && a.sigma > 0 ? a.sigma : NAN);
         why.push_back(a.excluded);
       }

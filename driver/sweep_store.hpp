@@ -20,7 +20,10 @@ inline constexpr const char* kSweepFormat = "rheo2d-sweep";
 // Version 2: the orientation column mean_angle (the arithmetic mean of the
 // folded angles to y-hat, which cancels near +-90 degrees) was replaced by
 // mean_abs_angle, in the replicas, the ensemble series and the fits.
-inline constexpr int kSweepFormatVersion = 2;
+// Version 3: a point's relaxation fit reports its values only when the
+// relaxation is detectable (else NaN, with the verdict and the optimiser's
+// numbers in fit_values); /fits holds the [[fit]] tables' results.
+inline constexpr int kSweepFormatVersion = 3;
 
 // The time series whose relaxation each point fits (/points/pNNNN/ensemble/fits/):
 // phi, z, and for ellipses s2 and mean_abs_angle.

@@ -5,17 +5,20 @@
 // agree in every other swept parameter (e.g. the relaxation strain of S2
 // against the friction, one curve per J').
 //
-// Per group, the samples are sorted by x; a sample is left out, with its
-// reason kept, when it says so itself (e.g. no detectable relaxation), when
-// its value or x is not finite, or when x <= 0 for the power law. With
-// Normalisation::largest_axis_value each group is divided by its sample at
-// the largest x that is used (the mean of the samples there if several): the
-// curve "normalised by its mu_p -> infinity value". The fit is weighted by
-// the samples' errors when every used sample has one > 0, else unweighted
-// (the message says which). The reference's own relative error is a common
-// scale factor of the normalised curve: it is reported beside the fit, not
-// folded into it (it scales the model's amplitude-like parameters, a and c of
-// the power law, and leaves beta alone).
+// Per group, the samples are sorted by x (those without a finite x last); a
+// sample is left out, with its reason kept, when it says so itself (e.g. no
+// detectable relaxation), when its value or x is not finite, or when x <= 0
+// for the power law. With Normalisation::largest_axis_value each group is
+// divided by its value at the largest x that is used (the inverse-variance
+// weighted mean of the samples there if several): the curve "normalised by
+// its mu_p -> infinity value". The fit is weighted by the samples' errors
+// (absolute) when every used sample has one > 0, else unweighted (the message
+// says which). Weighted and normalised, the parameters' errors are propagated
+// from the raw samples' errors through normalisation and fit together
+// (linearised by central differences): the reference is one of the samples,
+// so its noise enters every normalised value and must be counted once, with
+// its correlations. Weighted, a chi^2 per degree of freedom above 1 scales
+// the errors by sqrt(chi^2 / dof) (the samples' errors were too small).
 #include <string>
 #include <vector>
 
@@ -38,8 +41,9 @@ struct GroupFit {
   std::vector<AxisSample> samples;   // sorted by x; `excluded` filled for those left out
   std::vector<double> y, sigma;      // per sample: normalised value and error (NaN for excluded ones)
   double reference = 1;              // what the group was divided by (1 without normalisation)
-  double reference_error = 0;        // its standard error (NaN if unknown)
-  FitResult fit;                     // the model on the normalised used samples
+  double reference_error = 0;        // its standard error (NaN if unknown); for information: the errors
+                                     // of `fit` already carry it
+  FitResult fit;                     // the model on the normalised used samples, errors as above
   bool weighted = false;
 };
 

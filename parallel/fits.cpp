@@ -449,10 +449,9 @@ BootstrapResult bootstrap_fit(const Fitter& fitter, std::span<const double> x,
 namespace rheo2d {
 
 RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double> bootstrap_errors,
-                                    double simulated_strain) {
+                                    double simulated_strain, double bootstrap_failed_fraction) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   RelaxationVerdict v;
-  v.relaxation_strain = v.error = nan;
   v.errors.assign(kParams, nan);
   constexpr std::size_t n = kParams;
   if (!fit.converged || fit.params.size() != n || fit.errors.size() != n) {
@@ -478,6 +477,8 @@ RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double
   else if (!(std::abs(x0 - x_inf) > amplitude_error))
     v.reason = "the amplitude |X0 - X_inf| = " + text(std::abs(x0 - x_inf)) + " is not larger than its error " +
                text(amplitude_error);
+  else if (bootstrap_failed_fraction > 0.1)
+    v.reason = text(100 * bootstrap_failed_fraction) + " % of the bootstrap resamples of the replicas found no relaxation";
   if (!v.reason.empty()) return v;
   v.detectable = true;
   v.relaxation_strain = g;

@@ -39,6 +39,7 @@
 // std::invalid_argument.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -106,16 +107,19 @@ namespace rheo2d {
 //   * G_X exceeds the simulated strain (the run never saw the relaxation);
 //   * the error of G_X is not smaller than G_X;
 //   * the amplitude |X0 - X_inf| is not larger than its error (the errors of
-//     X0 and X_inf in quadrature): a flat series has no relaxation strain.
+//     X0 and X_inf in quadrature): a flat series has no relaxation strain;
+//   * more than a tenth of the bootstrap resamples found no relaxation
+//     (`bootstrap_failed_fraction`): the data do not carry it robustly, and
+//     the bootstrap errors of the rest would understate the doubt.
 // Then the strain and its error are NaN: no number is reported for it.
 struct RelaxationVerdict {
   bool detectable = false;
-  double relaxation_strain;  // G_X, NaN unless detectable
-  double error;              // its error as above, NaN unless detectable
+  double relaxation_strain = std::numeric_limits<double>::quiet_NaN();  // G_X, NaN unless detectable
+  double error = std::numeric_limits<double>::quiet_NaN();              // its error as above, NaN unless detectable
   std::vector<double> errors;  // per parameter, the larger of covariance and bootstrap (NaN if the fit failed)
   std::string reason;        // empty when detectable
 };
 RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double> bootstrap_errors,
-                                    double simulated_strain);
+                                    double simulated_strain, double bootstrap_failed_fraction = 0);
 
 }  // namespace rheo2d

@@ -4,6 +4,7 @@
 // listed and the reason given.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -107,7 +108,7 @@ TEST(CrossPointFitOutput, EachGroupIsFittedFromThePointsStoredValues) {
   for (const char* gname : {"g000", "g001"}) {
     h5::Group g = h5::open_group(phi, gname);
     EXPECT_EQ(h5::read_string_attribute(g, "group"),
-              std::string("contact.friction = ") + (gname == std::string("g000") ? "0.0" : "0.4"));
+              std::string("contact.friction = ") + (gname == std::string("g000") ? "0" : "0.4"));
     const auto point = h5::read_dataset<std::int64_t>(g, "point");
     const auto x = h5::read_dataset<double>(g, "x");
     const auto value = h5::read_dataset<double>(g, "value");
@@ -124,11 +125,20 @@ TEST(CrossPointFitOutput, EachGroupIsFittedFromThePointsStoredValues) {
       EXPECT_EQ(used[k], 1);
     }
     const FitResult direct = fit_power_law(x, value, err);
+    ASSERT_TRUE(direct.converged) << direct.message;
     const auto values = h5::read_attribute_array<double>(g, "values");
-    EXPECT_EQ(h5::read_attribute<std::int32_t>(g, "converged"), direct.converged ? 1 : 0);
+    const auto errors = h5::read_attribute_array<double>(g, "errors");
+    EXPECT_EQ(h5::read_attribute<std::int32_t>(g, "converged"), 1);
     EXPECT_EQ(h5::read_attribute<std::int32_t>(g, "weighted"), 1);
-    for (int j = 0; j < 3; ++j)
-      EXPECT_TRUE(values[j] == direct.params[j] || (std::isnan(values[j]) && std::isnan(direct.params[j]))) << j;
+    const double scale = direct.chi2 > direct.dof ? std::sqrt(direct.chi2 / direct.dof) : 1.0;
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_EQ(values[j], direct.params[j]) << j;
+      EXPECT_DOUBLE_EQ(errors[j], direct.errors[j] * scale) << j;
+    }
+    // Without normalisation y is the value itself.
+    EXPECT_EQ(h5::read_dataset<double>(g, "y"), value);
+    EXPECT_EQ(h5::read_dataset<double>(g, "y_stderr"), err);
+    EXPECT_EQ(h5::read_attribute<double>(g, "reference"), 1.0);
   }
 
   // group_by = []: one group of all ten points.
@@ -163,6 +173,10 @@ TEST(CrossPointFitOutput, EachGroupIsFittedFromThePointsStoredValues) {
       if (detectable) {
         EXPECT_EQ(value[k], h5::read_attribute_array<double>(pf, "values")[2]);
         EXPECT_EQ(y[k], value[k] / reference);
+        // The point's error: the larger of its covariance and bootstrap errors.
+        const double cov = h5::read_attribute_array<double>(pf, "errors")[2];
+        const double boot = h5::read_attribute_array<double>(pf, "bootstrap_errors")[2];
+        EXPECT_EQ(h5::read_dataset<double>(g, "value_stderr")[k], std::isfinite(boot) ? std::max(cov, boot) : cov);
         top_used = value[k];
       } else {
         EXPECT_TRUE(std::isnan(y[k]));

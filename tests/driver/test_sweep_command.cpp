@@ -144,6 +144,41 @@ TEST(SweepCommand, KilledSweepResumesWithoutRepeatsToTheSameData) {
   EXPECT_EQ(sweep_command(options(sweep, out, 1)), 2);
 }
 
+// [[fit]] tables are made at assembly: adding one to a finished sweep and
+// resuming reuses every part and adds /fits; changing a point is still refused.
+TEST(SweepCommand, ResumeAcceptsAnAddedFitButNotAChangedPoint) {
+  TempDir dir;
+  const auto sweep = write_file(dir.path / "s.toml", tiny_sweep());
+  const fs::path out = dir.path / "s.h5", parts = parts_directory(out.string());
+  ASSERT_EQ(sweep_command(options(sweep, out, 2)), 0);
+  std::map<std::string, fs::file_time_type> before;
+  for (const auto& e : fs::directory_iterator(parts))
+    if (e.path().extension() == ".h5") before[e.path().filename().string()] = fs::last_write_time(e.path());
+  ASSERT_EQ(before.size(), 6u);
+
+  const auto with_fit = write_file(dir.path / "s.toml", tiny_sweep() + R"(
+[[fit]]
+name = "phi_of_I"
+quantity = "summary.phi"
+axis = "drive.inertial_number"
+)");
+  SweepOptions o = options(with_fit, out, 2);
+  o.resume = true;
+  ASSERT_EQ(sweep_command(o), 0);
+  for (const auto& [name, t] : before)
+    EXPECT_EQ(fs::last_write_time(parts / name), t) << name << " was recomputed";
+  {
+    h5::QuietErrors quiet;
+    h5::File f = h5::open_file_read(out.string());
+    EXPECT_TRUE(h5::exists(f, "fits/phi_of_I/g000"));
+  }
+  std::string changed = tiny_sweep();
+  changed.replace(changed.find("values = [0.1, 0.2, 0.3]"), 24, "values = [0.1, 0.2, 0.4]");
+  SweepOptions c = options(write_file(dir.path / "s.toml", changed), out, 2);
+  c.resume = true;
+  EXPECT_EQ(sweep_command(c), 2);
+}
+
 // `mpirun -n 2 rheo2d sweep`: tasks dealt to two ranks, one results file,
 // the same data as the threaded run.
 TEST(SweepCommand, TwoMpiRanksGiveTheSameDataAsOneProcess) {

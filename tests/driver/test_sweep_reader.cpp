@@ -790,7 +790,7 @@ TEST(ShippedCases, EveryCaseFileReadsAndValidates) {
       ADD_FAILURE() << path << ": " << e.what();
     }
   }
-  EXPECT_GE(sweeps, 4);  // quickstart, mu_of_j, oscillatory, the ellipse arrest sweeps
+  EXPECT_GE(sweeps, 4);  // quickstart, mu_of_j, oscillatory, the Paper I and II sweeps
   EXPECT_GE(scenes, 4);
 }
 

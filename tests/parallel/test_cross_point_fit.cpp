@@ -49,12 +49,15 @@ std::vector<double> normalised_truth() {
 
 // The parameters land within 2 (3) of their errors at the rates of
 // test_fits.cpp's check (P(>= 34 of 40 within 2) = 0.998 for a correct
-// implementation), counting the reference's error where it applies: the
-// normalised curve is the raw one over one noisy sample, a common factor
-// whose relative error scales a and c (not beta).
+// implementation). The errors are the propagated ones: the normalised curve
+// is the raw one over one noisy sample, and the fit's errors must carry that
+// sample's noise once. Errors too large fail too: within 1 error should be
+// 68 % (27 of 40; P(>= 36 of 40) < 0.001 for correct errors, while errors
+// twice the truth would put ~38 there). The chi^2 scaling (errors only ever
+// grow) makes coverage a little conservative.
 TEST(CrossPointFit, RecoversAPowerLawPerGroupWithinItsErrors) {
   const auto truth = normalised_truth();
-  int within2[3][3] = {}, within3[3][3] = {};
+  int within1[3][3] = {}, within2[3][3] = {}, within3[3][3] = {};
   for (std::uint64_t seed = 0; seed < 40; ++seed) {
     const auto groups = fit_across_points(FitModel::power_law, paper1_like(500 + seed, 0.03),
                                           Normalisation::largest_axis_value);
@@ -66,10 +69,13 @@ TEST(CrossPointFit, RecoversAPowerLawPerGroupWithinItsErrors) {
       ASSERT_TRUE(gf.fit.converged) << gf.fit.message;
       EXPECT_TRUE(gf.weighted);
       EXPECT_EQ(gf.fit.dof, 7);
-      const double scale = gf.reference_error / gf.reference;
+      for (std::size_t k = 0; k < gf.samples.size(); ++k) {
+        EXPECT_EQ(gf.y[k], gf.samples[k].y / gf.reference);
+        EXPECT_EQ(gf.sigma[k], gf.samples[k].sigma / gf.reference);
+      }
       for (int j = 0; j < 3; ++j) {
-        const double e = j == 1 ? gf.fit.errors[j] : std::hypot(gf.fit.errors[j], gf.fit.params[j] * scale);
-        const double z = std::abs(gf.fit.params[j] - truth[j]) / e;
+        const double z = std::abs(gf.fit.params[j] - truth[j]) / gf.fit.errors[j];
+        within1[g][j] += z < 1;
         within2[g][j] += z < 2;
         within3[g][j] += z < 3;
       }
@@ -77,9 +83,63 @@ TEST(CrossPointFit, RecoversAPowerLawPerGroupWithinItsErrors) {
   }
   for (int g = 0; g < 3; ++g)
     for (int j = 0; j < 3; ++j) {
+      EXPECT_LE(within1[g][j], 35) << "group " << g << " parameter " << j;
       EXPECT_GE(within2[g][j], 34) << "group " << g << " parameter " << j;
       EXPECT_GE(within3[g][j], 38) << "group " << g << " parameter " << j;
     }
+}
+
+// The propagated errors against brute force: the spread of the fitted
+// parameters over many noisy copies of one group (the reference re-drawn
+// each time) is what the errors claim: 10 % is three times the sampling
+// error of a standard deviation from 400 copies (3.5 %). (Observed: 0.97,
+// 0.95, 1.02 for a, beta, c. The fit's own errors, ignoring that the
+// reference is noisy, give 0.87 for a; adding the reference's relative error
+// in quadrature gives 1.5 for c: both fail.)
+TEST(CrossPointFit, PropagatedErrorsMatchTheSpreadOverNoisyCopies) {
+  std::vector<double> sum(3, 0), sum2(3, 0), claimed(3, 0);
+  const int copies = 400;
+  for (int c = 0; c < copies; ++c) {
+    std::vector<AxisSample> s = paper1_like(9000 + c, 0.03);
+    s.resize(10);
+    const GroupFit g = fit_across_points(FitModel::power_law, s, Normalisation::largest_axis_value).at(0);
+    ASSERT_TRUE(g.fit.converged) << g.fit.message;
+    for (int j = 0; j < 3; ++j) {
+      sum[j] += g.fit.params[j];
+      sum2[j] += g.fit.params[j] * g.fit.params[j];
+      // Without the chi^2 scaling: the linear propagation alone.
+      const double scale = g.fit.chi2 > g.fit.dof ? std::sqrt(g.fit.chi2 / g.fit.dof) : 1.0;
+      claimed[j] += g.fit.errors[j] / scale / copies;
+    }
+  }
+  for (int j = 0; j < 3; ++j) {
+    const double mean = sum[j] / copies, sd = std::sqrt(sum2[j] / copies - mean * mean);
+    EXPECT_NEAR(claimed[j] / sd, 1.0, 0.10) << "parameter " << j << ": claimed " << claimed[j] << ", spread " << sd;
+  }
+}
+
+// Weighted without normalisation the errors are the fit's own; a chi^2 per
+// degree of freedom above 1 (noise three times the stated errors) scales
+// them by sqrt(chi^2/dof), and the message says so.
+TEST(CrossPointFit, UnderstatedErrorsAreScaledByTheReducedChiSquare) {
+  std::vector<AxisSample> s = paper1_like(21, 0.03);
+  s.resize(10);
+  for (AxisSample& a : s) a.sigma /= 3;
+  const GroupFit g = fit_across_points(FitModel::power_law, s, Normalisation::none).at(0);
+  std::vector<double> x, y, sigma;
+  for (const AxisSample& a : s) {
+    x.push_back(a.x);
+    y.push_back(a.y);
+    sigma.push_back(a.sigma);
+  }
+  const FitResult direct = fit_power_law(x, y, sigma);
+  ASSERT_TRUE(direct.converged);
+  ASSERT_GT(direct.chi2, 2.0 * direct.dof);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(g.fit.params[j], direct.params[j]);
+    EXPECT_DOUBLE_EQ(g.fit.errors[j], direct.errors[j] * std::sqrt(direct.chi2 / direct.dof));
+  }
+  EXPECT_NE(g.fit.message.find("errors scaled by sqrt(chi2/dof)"), std::string::npos) << g.fit.message;
 }
 
 // Without normalisation the raw curve's parameters come back: a G_inf, beta, c G_inf.
@@ -146,7 +206,7 @@ TEST(CrossPointFit, ExcludedSamplesAreLeftOutWithTheirReasonsAndNeverNormalise) 
 }
 
 // Two samples at the largest x (replicated points): the reference is their
-// mean and its error that of a mean; a sample without an error makes the
+// weighted mean and its error that of a weighted mean; a sample without an error makes the
 // group's fit unweighted, and the message says so.
 TEST(CrossPointFit, TiedLargestValuesAverageAndMissingErrorsUnweight) {
   std::vector<AxisSample> s = paper1_like(3, 0.03);
@@ -157,8 +217,9 @@ TEST(CrossPointFit, TiedLargestValuesAverageAndMissingErrorsUnweight) {
   twin.point = 50;
   s.push_back(twin);
   auto g = fit_across_points(FitModel::power_law, s, Normalisation::largest_axis_value).at(0);
-  EXPECT_DOUBLE_EQ(g.reference, 0.5 * (s[9].y + twin.y));
-  EXPECT_DOUBLE_EQ(g.reference_error, 0.5 * std::hypot(s[9].sigma, twin.sigma));
+  // Inverse-variance weighted: the twin's error is twice, its weight a quarter.
+  EXPECT_DOUBLE_EQ(g.reference, (4 * s[9].y + twin.y) / 5);
+  EXPECT_DOUBLE_EQ(g.reference_error, s[9].sigma / std::sqrt(1.25));
   EXPECT_TRUE(g.weighted);
   s[4].sigma = kNaN;
   g = fit_across_points(FitModel::power_law, s, Normalisation::largest_axis_value).at(0);
