@@ -4,10 +4,10 @@ the mean angle of the major axes to y-hat, phi and Z against the accumulated str
 rheo2d ellipse sweep, with their relaxation fits, P(theta) at the first and
 last sample, and the relaxation strain of S2 against the friction.
 
-    /usr/bin/python3 tools/plot_arrest.py [results/ellipse_arrest.h5] [-o figure.png]
+    /usr/bin/python3 tools/plot_arrest.py [results/paper1/arrest.h5] [-o figure.png]
 
 Input: a sweep results file (docs/results-layout.md) such as the one of
-cases/validation/ellipse_arrest.toml: ellipse points differing in
+cases/paper1/arrest.toml: ellipse points differing in
 contact.friction and preparation.kind (random / presheared). Per point, from
 /points/pNNNN/ensemble/ (docs/sweep-reference.md):
 
@@ -29,7 +29,7 @@ to ~0 for axes near the flow direction (the arrested states), and is refused.
 The friction and the preparation are read from each point's resolved scene.
 
 With four or more frictions mu_p > 0 whose S2 relaxed (a friction sweep such
-as cases/validation/ellipse_arrest_mu.toml), Paper I's divergence
+as cases/paper1/friction.toml), Paper I's divergence
 Gamma_S2 / Gamma_S2(mu_max) = a mu_p^(-beta) + c is fitted (curve_fit,
 weighted by the Gamma_S2 errors) and drawn on log axes.
 
@@ -41,10 +41,14 @@ errors: met by the end of the run; their fitted S2_inf, phi_inf agree within the
 combined errors, 3 sigma; a fit parameter's error is the larger of its
 covariance and bootstrap errors), frictionless ones stay arrested (S2 over
 the last period within 3 standard errors of the first; with one replica the
-error of a period's mean is the spread of its samples). No relaxation was
-seen where the fit did not converge, puts Gamma_S2 beyond the run, or S2 did
-not change from the first to the last period: drawn as arrows at the run's
-length in the Gamma_S2 panel.
+error of a period's mean is the spread of its samples). Whether a relaxation
+was seen is the fit's stored verdict (attribute detectable, with the reason in
+verdict; values and errors are NaN otherwise, so no number is reported) in
+files that have it; in older files, no relaxation was seen where the fit did
+not converge, puts Gamma_S2 beyond the run, or S2 did not change from the
+first to the last period. Either way drawn as arrows at the run's length in
+the Gamma_S2 panel, and fitted curves are drawn only for relaxations seen
+(older files: converged fits).
 """
 import argparse
 import math
@@ -84,6 +88,14 @@ def read_fit(group):
         out.update({"b" + n: e for n, e in zip(names, np.asarray(a["bootstrap_errors"], dtype=float))})
     out["converged"] = bool(int(a["converged"]))
     out["message"] = _text(a["message"]) if "message" in a else ""
+    # Files with the detectability verdict: values and errors are NaN unless
+    # detectable = 1, so no relaxation number is reported otherwise; the raw
+    # optimiser result (fit_values) is for diagnosis and is not needed here.
+    # Files without it: every converged fit counts (relaxation_seen judges).
+    if "detectable" in a:
+        out["detectable"] = bool(int(a["detectable"]))
+        out["verdict"] = _text(a["verdict"]) if "verdict" in a else ""
+    out["usable"] = out["converged"] and out.get("detectable", True)
     return out
 
 
@@ -175,8 +187,11 @@ def changed(r, key):
 
 
 def relaxation_seen(r, key="s2"):
-    """A fitted relaxation strain inside the run, of a series that changed."""
+    """The fit's stored verdict (attribute detectable) when the file has it;
+    else a fitted relaxation strain inside the run, of a series that changed."""
     fit = r["fit_" + key]
+    if "detectable" in fit:
+        return fit["detectable"]
     return (fit["converged"] and np.isfinite(fit["G_X"]) and fit["G_X"] < r["G"][-1]
             and changed(r, key)[1])
 
@@ -203,9 +218,9 @@ def checks(points):
                 lines.append(f"mu_p = {mu_p:g}: {key} over the last period: random {la:.4f} ± {dla:.4f}, presheared "
                              f"{lb:.4f} ± {dlb:.4f}: {'met' if abs(la - lb) <= 3 * sig else 'NOT met'}")
                 fa, fb = a["fit_" + key], b["fit_" + key]
-                if not (fa["converged"] and fb["converged"]):
-                    bad = fa if not fa["converged"] else fb
-                    lines.append(f"mu_p = {mu_p:g}: {key}: no relaxation fit ({bad['message']})")
+                if not (fa["usable"] and fb["usable"]):
+                    bad = fa if not fa["usable"] else fb
+                    lines.append(f"mu_p = {mu_p:g}: {key}: no relaxation fit ({bad.get('verdict') or bad['message']})")
                     continue
                 diff = abs(fa["X_inf"] - fb["X_inf"])
                 ea, eb = fit_error(fa, "X_inf"), fit_error(fb, "X_inf")
@@ -252,8 +267,8 @@ def fit_divergence(points):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("file", nargs="?", default="results/ellipse_arrest.h5",
-                    help="sweep results file (default results/ellipse_arrest.h5)")
+    ap.add_argument("file", nargs="?", default="results/paper1/arrest.h5",
+                    help="sweep results file (default results/paper1/arrest.h5)")
     ap.add_argument("-o", "--output", default=None, help="figure file (default: the input's name with .png)")
     ap.add_argument("--dpi", type=int, default=130)
     args = ap.parse_args(argv)
@@ -273,10 +288,12 @@ def main(argv=None):
         (s0, _), (s1, _) = period_means(r, "s2")
         (a0, _), (a1, _) = period_means(r, "mean_abs_angle")
         fit = r["fit_s2"]
-        gs = f"{fit['G_X']:8.3g} ± {fit_error(fit, 'G_X'):7.2g}" if fit["converged"] else f"{'—':>18}"
-        si = f"{fit['X_inf']:7.4f} ± {fit_error(fit, 'X_inf'):6.4f}" if fit["converged"] else f"{'—':>16}"
+        gs = f"{fit['G_X']:8.3g} ± {fit_error(fit, 'G_X'):7.2g}" if fit["usable"] else f"{'—':>18}"
+        si = f"{fit['X_inf']:7.4f} ± {fit_error(fit, 'X_inf'):6.4f}" if fit["usable"] else f"{'—':>16}"
         if relaxation_seen(r):
             note = ""
+        elif "detectable" in fit:
+            note = fit["verdict"]
         elif not fit["converged"]:
             note = f"no relaxation within the run: {fit['message']}"
         elif not changed(r, "s2")[1]:
@@ -300,7 +317,7 @@ def main(argv=None):
             if np.isfinite(ep).any():
                 ax.fill_between(Gp, yp - ep, yp + ep, color=c, alpha=0.2, lw=0)
             fit = r["fit_" + key]
-            if fit["converged"]:
+            if fit["usable"]:
                 ax.plot(G, relax(fit, G), ":", color="k", lw=0.8)
         ax.set_xlabel(r"accumulated strain $\Gamma$")
         ax.set_ylabel(label)
@@ -344,7 +361,7 @@ def main(argv=None):
         print(f"Gamma_S2(mu_p): {div['message']}")
     else:
         print("Gamma_S2(mu_p): fewer than 4 frictions > 0 with a relaxation inside the run: no divergence fit "
-              "(cases/validation/ellipse_arrest_mu.toml is the sweep for it)")
+              "(cases/paper1/friction.toml is the sweep for it)")
     ax.set_yscale("log")
     lo = min([r["fit_s2"]["G_X"] for r in points if relaxation_seen(r)] + [top]) / 3
     ax.set_ylim(lo, 3 * top)
