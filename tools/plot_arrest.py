@@ -42,13 +42,13 @@ combined errors, 3 sigma; a fit parameter's error is the larger of its
 covariance and bootstrap errors), frictionless ones stay arrested (S2 over
 the last period within 3 standard errors of the first; with one replica the
 error of a period's mean is the spread of its samples). Whether a relaxation
-was seen is the fit's stored verdict (attribute detectable, with the reason in
-verdict; values and errors are NaN otherwise, so no number is reported) in
-files that have it; in older files, no relaxation was seen where the fit did
-not converge, puts Gamma_S2 beyond the run, or S2 did not change from the
-first to the last period. Either way drawn as arrows at the run's length in
+is seen is the fit's stored verdict (attribute detectable, with the reason in
+verdict; values and errors are NaN otherwise, so no number is reported); in
+sweep files of format 2, which lack it, none is seen where the fit did not
+converge, puts Gamma_S2 beyond the run, or S2 did not change from the first
+to the last period. Either way drawn as arrows at the run's length in
 the Gamma_S2 panel, and fitted curves are drawn only for relaxations seen
-(older files: converged fits).
+(format 2: converged fits).
 """
 import argparse
 import math

@@ -135,7 +135,7 @@ class Point:
 def relaxation_fit(g):
     """An ensemble/fits/<series> group: {"X_inf", "X0", "G_X"} and their errors
     "dX_inf", ... (the larger of covariance and bootstrap), "detectable"
-    (bool; from the attribute, or for files written before it: converged with
+    (bool; from the attribute, or for files without it (format 2): converged with
     finite values), "verdict", "converged", "message", "simulated_strain",
     and "raw": the optimiser's fit_values (diagnosis only; None if absent)."""
     a = g.attrs
@@ -207,7 +207,7 @@ def read_points(f, path, timeseries=False, fits=False, series=()):
             for k in series:
                 key = f"ensemble/fits/{k}"
                 if key not in g:
-                    raise InputError(f"{where} has no {key} (not an ellipse sweep, or written before the "
+                    raise InputError(f"{where} has no {key} (not an ellipse sweep, or a file without the "
                                      f"relaxation fits?)")
                 p.fits[k] = relaxation_fit(g[key])
         out.append(p)
@@ -243,8 +243,8 @@ def cross_fit(f, path, name):
     value, value_stderr, y, y_stderr, used, excluded}, ... ]}."""
     key = f"fits/{name}"
     if "fits" not in f:
-        raise InputError(f"{path}: no /fits group (the sweep file has no [[fit]] tables, or was written "
-                         f"before them); expected /fits/{name}")
+        raise InputError(f"{path}: no /fits group (the sweep file has no [[fit]] tables, or the file is of "
+                         f"format 2); expected /fits/{name}")
     if key not in f:
         raise InputError(f"{path}: no /{key} (it has /fits/{{{', '.join(sorted(f['fits']))}}})")
     g = f[key]

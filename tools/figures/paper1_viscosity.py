@@ -78,7 +78,7 @@ def read_oscillatory(path):
                             f"the steady one goes second)")
     missing = sorted({n for p in osc for n in OSC if n not in p.summary})
     if missing:
-        raise pd.InputError(f"{path}: ensemble summaries lack {', '.join(missing)} (written before Z_|gamma_dot|?)")
+        raise pd.InputError(f"{path}: ensemble summaries lack {', '.join(missing)} (a file without Z_|gamma_dot|?)")
     kept = []
     for p in osc:
         if not np.isfinite(p.value("abs_eta_star")[0]):
@@ -95,7 +95,14 @@ def read_steady(path):
     with pd.open_sweep(path) as f:
         name = pd.sweep_name(f)
         points = pd.read_points(f, path)
-        fits = {n: pd.cross_fit(f, path, n) for n in ("phi_c", "z_c")}
+        # The jamming points are optional: without the [[fit]]s the curves are
+        # drawn without their phi_c, Z_c markers.
+        fits = {}
+        for n in ("phi_c", "z_c"):
+            try:
+                fits[n] = pd.cross_fit(f, path, n)
+            except pd.InputError as e:
+                print(f"note: {e}; drawn without it")
     steady = [p for p in points if p.drive == "steady"]
     if not steady:
         raise pd.InputError(f"{path}: no point has drive.kind = \"steady\" (is this the steady sweep? it goes "
@@ -112,6 +119,8 @@ def same(a, b):
 
 def jamming_point(fits, which, mu_p):
     """(c, dc) of /fits/<which> for the friction, or None (with the reason)."""
+    if which not in fits:
+        return None, f"no /fits/{which}"
     grp = pd.friction_group(fits[which], mu_p)
     if grp is None:
         return None, f"no group with contact.friction = {mu_p:g}"
@@ -165,6 +174,8 @@ def main(argv=None):
         print(f"{p.index:5d} {p.friction:4.2g} {p.J:7.4g} {pd.pm(*p.value('phi'), '{:.4f}'):>16} "
               f"{pd.pm(*p.value('z'), '{:.3f}'):>15} {pd.pm(*p.value('viscosity'), '{:.4g}'):>18}")
     for which, sym in (("phi_c", "phi"), ("z_c", "Z")):
+        if which not in fits:
+            continue
         fit = fits[which]
         params = fit["attrs"]["parameters"]
         print(f"/fits/{which}: {fit['attrs'].get('quantity', '?')} = a J^(-beta) + c against "
