@@ -140,6 +140,7 @@ class SweepParser {
     if (sweep_tbl_) read_sweep_table(sweep);
     if (iterate_tbl_) read_iterate_table(sweep);
     if (fit_node_) read_fit_tables(sweep);
+    if (relaxation_tbl_) read_relaxation_table(sweep);
     read_base(root, sweep);
     plan_points();
     check_listed_points();
@@ -147,6 +148,7 @@ class SweepParser {
     if (!planned_.empty()) check_points();
     if (sweep.iterate) check_iterated_points(*sweep.iterate);
     check_fit_axes(sweep);
+    check_relaxation_window(sweep.relaxation);
     throw_if_errors();
 
     sweep.points = std::move(points_);
@@ -200,11 +202,19 @@ class SweepParser {
   // --- the top level: [sweep] and an optional inline [scene]
 
   void read_top_level(const toml::table& root) {
-    static const std::vector<std::string> known{"sweep", "scene", "iterate", "fit"};
+    static const std::vector<std::string> known{"sweep", "scene", "iterate", "fit", "relaxation"};
     for (auto&& [k, node] : root) {
       const std::string key(k.str());
       if (key == "fit") {
         fit_node_ = &node;
+        continue;
+      }
+      if (key == "relaxation") {
+        relaxation_tbl_ = node.as_table();
+        relaxation_pos_ = pos_of(node.source());
+        if (!relaxation_tbl_)
+          error(relaxation_pos_, key, "'relaxation' must be a table ([relaxation] with keys below it), got " +
+                                          describe(node));
         continue;
       }
       if (key == "iterate") {
@@ -338,17 +348,18 @@ class SweepParser {
     }
   }
 
-  // A number key of [iterate] within `range` (closed unless said), or nullopt.
-  std::optional<double> number(const toml::node& n, const std::string& key, double lo, double hi, bool lo_open) {
+  // A number key of [table] within `range` (closed unless said), or nullopt.
+  std::optional<double> number(const toml::node& n, const std::string& key, double lo, double hi, bool lo_open,
+                               const std::string& table = "iterate") {
     double v;
     if (const auto* f = n.as_floating_point()) v = f->get();
     else if (const auto* i = n.as_integer()) v = static_cast<double>(i->get());
     else {
-      error(pos_of(n.source()), "iterate." + key, ticked(key) + " must be a number, got " + describe(n));
+      error(pos_of(n.source()), table + "." + key, ticked(key) + " must be a number, got " + describe(n));
       return std::nullopt;
     }
     if (!std::isfinite(v) || (lo_open ? v <= lo : v < lo) || v > hi) {
-      error(pos_of(n.source()), "iterate." + key,
+      error(pos_of(n.source()), table + "." + key,
             ticked(key) + " = " + toml_float(v) + " is out of range; allowed: " + (lo_open ? "(" : "[") +
                 toml_float(lo) + ", " + (hi == std::numeric_limits<double>::infinity() ? "inf)" : toml_float(hi) + "]"));
       return std::nullopt;
@@ -396,6 +407,39 @@ class SweepParser {
             "'round_start_strain' = " + toml_float(it.round_start_strain) + " must be below round_total_strain = " +
                 toml_float(it.round_total_strain) + ": averaging would start after the round ends");
     sweep.iterate = it;
+  }
+
+  // [relaxation]: how each point's relaxation fits are made. The window is
+  // checked against the points' runs once they are known.
+  void read_relaxation_table(Sweep& sweep) {
+    static const std::vector<std::string> known{"fit_from_strain"};
+    for (auto&& [k, node] : *relaxation_tbl_) {
+      const std::string key(k.str());
+      if (key == "fit_from_strain") {
+        if (auto v = number(node, key, 0, std::numeric_limits<double>::infinity(), false, "relaxation"))
+          sweep.relaxation.fit_from_strain = *v;
+        fit_from_pos_ = pos_of(node.source());
+        continue;
+      }
+      std::string msg = "unknown key " + ticked(key) + " in [relaxation]";
+      if (auto sug = did_you_mean(key, known)) msg += "; did you mean " + ticked(*sug) + "?";
+      else msg += "; known keys in [relaxation]: " + join(known, ", ");
+      error(pos_of(k.source()), "relaxation." + key, std::move(msg));
+    }
+  }
+
+  // A relaxation fit needs samples after its start: at least four (three
+  // parameters and one degree of freedom) at every point.
+  void check_relaxation_window(const RelaxationFitSpec& r) {
+    if (r.fit_from_strain == 0) return;
+    for (const SweepPoint& p : points_) {
+      const double every = p.scene.sampling.every_strain, total = p.scene.sampling.total_strain;
+      if (!(r.fit_from_strain + 4 * every <= total + 1e-9))
+        error(fit_from_pos_, "relaxation.fit_from_strain",
+              "'fit_from_strain' = " + toml_float(r.fit_from_strain) + " leaves fewer than four series samples to fit " +
+                  "at point " + std::to_string(p.index) + " (" + p.origin + "), which runs to strain " +
+                  toml_float(total) + " sampled every " + toml_float(every) + ": start the fits earlier");
+    }
   }
 
   // [[fit]]: a model across the points (CrossPointFitSpec). The axis is
@@ -571,11 +615,7 @@ class SweepParser {
         bool numeric = false;
         for (const SweepPoint& p : points_)
           for (const auto& kv : p.parameters)
-            if (kv.first == axis) {
-              char* end = nullptr;
-              std::strtod(kv.second.c_str(), &end);
-              numeric = numeric || (end && *end == '\0' && !kv.second.empty());
-            }
+            if (kv.first == axis) numeric = numeric || parameter_number(kv.second).has_value();
         if (!numeric)
           error(fit_axis_pos_[f], "fit.axis", "the axis \"" + axis + "\" takes no numeric value in the sweep: a model "
                 "needs numbers along its axis");
@@ -1126,6 +1166,8 @@ class SweepParser {
   const toml::table* iterate_tbl_ = nullptr;
   Pos iterate_pos_;
   const toml::node* fit_node_ = nullptr;
+  const toml::table* relaxation_tbl_ = nullptr;
+  Pos relaxation_pos_, fit_from_pos_;
   std::vector<Pos> fit_axis_pos_;  // per accepted [[fit]], its axis's position
   Pos sweep_pos_, scene_table_pos_, scene_file_pos_;
   bool has_scene_file_ = false;
@@ -1163,6 +1205,13 @@ std::string read_text(const std::string& path) {
 
 Sweep read_sweep_string(std::string_view text, const std::string& source_name, const std::string& base_dir) {
   return SweepParser(text, source_name, base_dir).run();
+}
+
+std::optional<double> parameter_number(const std::string& literal) {
+  char* end = nullptr;
+  const double v = std::strtod(literal.c_str(), &end);
+  if (literal.empty() || !end || *end != '\0') return std::nullopt;
+  return v;
 }
 
 Sweep read_sweep_file(const std::string& path) {

@@ -35,6 +35,10 @@ struct SweepPoint {
   std::string scene_toml;  // scene_to_toml(scene): the fully resolved scene text
 };
 
+// A point parameter's TOML literal as a number ("0.1", "1000"), or nullopt
+// for a string or any other literal ("\"flat\"", "true").
+std::optional<double> parameter_number(const std::string& literal);
+
 struct SweepTask {
   int index = 0;    // point * replicas + replica
   int point = 0;
@@ -70,6 +74,14 @@ struct CrossPointFitSpec {
   Normalisation normalisation = Normalisation::none;
 };
 
+// How each point's relaxation fits are made ([relaxation],
+// docs/sweep-reference.md): from which accumulated strain on, so a start-up
+// transient (e.g. the first periods after a preshear stops) does not stand in
+// for the slow relaxation.
+struct RelaxationFitSpec {
+  double fit_from_strain = 0;  // series samples at strain >= this; X0 is the value there
+};
+
 struct Sweep {
   std::string name;
   std::string source_file;      // the sweep file as named (source_name for strings)
@@ -81,6 +93,7 @@ struct Sweep {
   std::vector<SweepTask> tasks;    // point-major: tasks[point * replicas + replica]
   std::optional<IterationSpec> iterate;  // the file's [iterate] table, if it has one
   std::vector<CrossPointFitSpec> fits;   // the file's [[fit]] tables, in file order
+  RelaxationFitSpec relaxation;          // the file's [relaxation] table
 };
 
 // Throws SceneValidationError (also when a file cannot be read or is not

@@ -52,14 +52,16 @@ bool part_is_done(const std::string& path, const SweepTask& task, const SweepPoi
 }
 
 // Two sweep files describe the same tasks when they are the same text, or the
-// same TOML once their [[fit]] tables (made at assembly from the finished
-// parts) are left out: adding or changing a fit must not cost the parts.
+// same TOML once their [[fit]] and [relaxation] tables (made at assembly from
+// the finished parts) are left out: changing a fit must not cost the parts.
 bool same_points_and_tasks(const std::string& a, const std::string& b) {
   if (a == b) return true;
   try {
     toml::table ta = toml::parse(a), tb = toml::parse(b);
-    ta.erase("fit");
-    tb.erase("fit");
+    for (const char* reduction_only : {"fit", "relaxation"}) {
+      ta.erase(reduction_only);
+      tb.erase(reduction_only);
+    }
     return ta == tb;
   } catch (const toml::parse_error&) {
     return false;
@@ -113,9 +115,9 @@ std::span<const double> view(const std::vector<double>& v) { return {v.data(), v
 // The value of a parameter as written in TOML: numbers as numbers, so the
 // summary table can be plotted directly; strings unquoted.
 bool numeric_literal(const std::string& s, double& value) {
-  char* end = nullptr;
-  value = std::strtod(s.c_str(), &end);
-  return end && *end == '\0' && !s.empty();
+  const auto v = parameter_number(s);
+  value = v.value_or(NAN);
+  return v.has_value();
 }
 std::string unquoted(const std::string& s) {
   return s.size() >= 2 && s.front() == '"' && s.back() == '"' ? s.substr(1, s.size() - 2) : s;
@@ -194,26 +196,41 @@ struct PointValues {
   std::map<std::string, std::string> excluded;               // quantity -> why it has no value
 };
 
-void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed, PointValues& out) {
-  // Relaxation from the start of shear of every fitted series the point
-  // has: X_inf, X0, Gamma_X, and whether the relaxation is detectable.
+void write_fits(hid_t ensemble, const PointReduction& red, const RelaxationFitSpec& spec, std::uint64_t seed,
+                PointValues& out) {
+  // Relaxation of every fitted series the point has, from the fit's start
+  // (the start of shear unless [relaxation] says otherwise): X_inf, X0 (the
+  // value at the start), Gamma_X, and whether the relaxation is detectable.
   const SeriesEnsemble& series = red.series;
+  const double from = spec.fit_from_strain;
   h5::Group fits = h5::create_group(ensemble, "fits");
-  h5::set_attribute(fits, "model", "X(strain) = X_inf + (X0 - X_inf) exp(-strain / Gamma_X)");
+  h5::set_attribute(fits, "model",
+                    "X(strain) = X_inf + (X0 - X_inf) exp(-(strain - fit_from_strain) / Gamma_X), strain >= "
+                    "fit_from_strain");
+  h5::set_attribute(fits, "fit_from_strain", from);
   h5::set_attribute(fits, "note",
                     "fitted to the ensemble mean, weighted by its standard error where known; "
                     "bootstrap_errors: sd over 200 resamples of the replicas (NaN with fewer than 2); "
                     "detectable = 0: no detectable relaxation (reason in verdict), values and errors NaN, "
                     "the optimiser's result in fit_values and fit_errors");
   const std::vector<std::string> names = parameter_names(FitModel::exponential_relaxation);
+  // The grid points inside the window, as strain since its start.
+  std::vector<std::size_t> window;
+  std::vector<double> window_x;
+  for (std::size_t k = 0; k < series.grid().size(); ++k)
+    if (series.grid()[k] >= from - 1e-9) {
+      window.push_back(k);
+      window_x.push_back(series.grid()[k] - from);
+    }
   for (const std::string& name : relaxation_fitted_series()) {
     if (!series.contains(name)) continue;
     const auto mean = series.mean(name);
     const auto err = series.standard_error(name);
     std::vector<double> x, y, s;
-    for (std::size_t k = 0; k < mean.size(); ++k) {
+    for (std::size_t j = 0; j < window.size(); ++j) {
+      const std::size_t k = window[j];
       if (!std::isfinite(mean[k])) continue;
-      x.push_back(series.grid()[k]);
+      x.push_back(window_x[j]);
       y.push_back(mean[k]);
       s.push_back(std::isfinite(err[k]) && err[k] > 0 ? err[k] : 0.0);
     }
@@ -224,12 +241,20 @@ void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed, P
     const auto it = red.on_grid.find(name);
     const bool one_replica = it == red.on_grid.end() || it->second.size() < 2;
     if (f.converged && !one_replica) {
-      const BootstrapResult b = bootstrap_fit(FitModel::exponential_relaxation, view(series.grid()),
-                                              it->second, 200, seed);
+      std::vector<std::vector<double>> replicas_in_window;
+      for (const auto& rep : it->second) {
+        std::vector<double> w;
+        for (std::size_t k : window) w.push_back(rep[k]);
+        replicas_in_window.push_back(std::move(w));
+      }
+      const BootstrapResult b =
+          bootstrap_fit(FitModel::exponential_relaxation, view(window_x), replicas_in_window, 200, seed);
       if (b.ok) boot = b.errors;
       boot_failed = b.resamples > 0 ? static_cast<double>(b.failed) / b.resamples : 0.0;
     }
-    // The simulated strain: the last grid point the ensemble has a value at.
+    // The strain the fit spans: from its start to the last grid point the
+    // ensemble has a value at.
+    const double to = x.empty() ? NAN : x.back() + from;
     const RelaxationVerdict v = assess_relaxation(f, view(boot), x.empty() ? NAN : x.back(), boot_failed);
     std::vector<double> values(f.params.size(), NAN), errors(f.params.size(), NAN);
     if (v.detectable) {
@@ -253,7 +278,8 @@ void write_fits(hid_t ensemble, const PointReduction& red, std::uint64_t seed, P
     h5::set_attribute_array<double>(g, "fit_errors", view(f.errors));
     h5::set_attribute_array<double>(g, "fit_bootstrap_errors", view(boot));
     h5::set_attribute(g, "bootstrap_failed_fraction", boot_failed);
-    h5::set_attribute(g, "simulated_strain", x.empty() ? NAN : x.back());
+    h5::set_attribute(g, "fit_from_strain", from);
+    h5::set_attribute(g, "fit_to_strain", to);
     h5::set_attribute(g, "chi2", f.chi2);
     h5::set_attribute<std::int32_t>(g, "dof", f.dof);
     h5::set_attribute<std::int32_t>(g, "converged", f.converged ? 1 : 0);
@@ -580,7 +606,7 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
       }
       if (ok > 0) write_orientation(ens, red);
       PointValues& pv = per_point[static_cast<std::size_t>(pt.index)];
-      if (ok > 0) write_fits(ens, red, sweep.seed + static_cast<std::uint64_t>(pt.index), pv);
+      if (ok > 0) write_fits(ens, red, sweep.relaxation, sweep.seed + static_cast<std::uint64_t>(pt.index), pv);
     }
 
     {

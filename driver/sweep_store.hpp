@@ -23,7 +23,9 @@ inline constexpr const char* kSweepFormat = "rheo2d-sweep";
 // Version 3: a point's relaxation fit reports its values only when the
 // relaxation is detectable (else NaN, with the verdict and the optimiser's
 // numbers in fit_values); /fits holds the [[fit]] tables' results.
-inline constexpr int kSweepFormatVersion = 3;
+// Version 4: a relaxation fit starts at fit_from_strain ([relaxation]) and
+// records fit_from_strain and fit_to_strain (for simulated_strain).
+inline constexpr int kSweepFormatVersion = 4;
 
 // The time series whose relaxation each point fits (/points/pNNNN/ensemble/fits/):
 // phi, z, and for ellipses s2 and mean_abs_angle.

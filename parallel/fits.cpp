@@ -449,7 +449,7 @@ BootstrapResult bootstrap_fit(const Fitter& fitter, std::span<const double> x,
 namespace rheo2d {
 
 RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double> bootstrap_errors,
-                                    double simulated_strain, double bootstrap_failed_fraction) {
+                                    double fitted_strain, double bootstrap_failed_fraction) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   RelaxationVerdict v;
   v.errors.assign(kParams, nan);
@@ -470,8 +470,8 @@ RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double
     std::snprintf(b, sizeof b, "%.4g", x);
     return std::string(b);
   };
-  if (!(g <= simulated_strain))
-    v.reason = "G_X = " + text(g) + " exceeds the simulated strain " + text(simulated_strain);
+  if (!(g <= fitted_strain))
+    v.reason = "G_X = " + text(g) + " exceeds the strain the fit spans, " + text(fitted_strain);
   else if (!(v.errors[2] < g))
     v.reason = "the error of G_X (" + text(v.errors[2]) + ") is not smaller than G_X = " + text(g);
   else if (!(std::abs(x0 - x_inf) > amplitude_error))

@@ -104,7 +104,8 @@ namespace rheo2d {
 // samples of a series are correlated, so the covariance alone is too small.
 // Not detectable, with the reason, when
 //   * the fit did not converge;
-//   * G_X exceeds the simulated strain (the run never saw the relaxation);
+//   * G_X exceeds `fitted_strain`, the strain the fit's samples span (the
+//     run never saw the relaxation);
 //   * the error of G_X is not smaller than G_X;
 //   * the amplitude |X0 - X_inf| is not larger than its error (the errors of
 //     X0 and X_inf in quadrature): a flat series has no relaxation strain;
@@ -120,6 +121,6 @@ struct RelaxationVerdict {
   std::string reason;        // empty when detectable
 };
 RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double> bootstrap_errors,
-                                    double simulated_strain, double bootstrap_failed_fraction = 0);
+                                    double fitted_strain, double bootstrap_failed_fraction = 0);
 
 }  // namespace rheo2d

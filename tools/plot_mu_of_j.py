@@ -56,7 +56,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 SWEEP_FORMAT = "rheo2d-sweep"
-SWEEP_FORMAT_VERSION = 3  # newest layout these scripts understand
+SWEEP_FORMAT_VERSION = 4  # newest layout these scripts understand
 
 # Published 2D values (approximate; see the module docstring): friction ->
 # (mu_c band, phi_c band, short citation).

@@ -19,6 +19,7 @@
 #include "same_data.hpp"
 #include "temp_dir.hpp"
 #include "commands.hpp"
+#include "fits.hpp"
 #include "h5/h5_handle.hpp"
 #include "observables/sample.hpp"
 #include "process_group.hpp"
@@ -171,6 +172,53 @@ axis = "drive.inertial_number"
     h5::QuietErrors quiet;
     h5::File f = h5::open_file_read(out.string());
     EXPECT_TRUE(h5::exists(f, "fits/phi_of_I/g000"));
+  }
+  // A [relaxation] window is applied at assembly too: the parts stay, and
+  // each point's fit is the fit of its ensemble series from the window's
+  // start on, against the strain since then (so X0 is the value there).
+  const double from = 0.2;
+  SweepOptions w = options(write_file(dir.path / "s.toml", tiny_sweep() + "[relaxation]\nfit_from_strain = 0.2\n"),
+                           out, 2);
+  w.resume = true;
+  ASSERT_EQ(sweep_command(w), 0);
+  for (const auto& [name, t] : before)
+    EXPECT_EQ(fs::last_write_time(parts / name), t) << name << " was recomputed";
+  {
+    h5::QuietErrors quiet;
+    h5::File f = h5::open_file_read(out.string());
+    int compared = 0;
+    for (const char* point : {"p0000", "p0001", "p0002"})
+      for (const std::string series : {"phi", "z"}) {
+        h5::Group ts = h5::open_group(f, std::string("points/") + point + "/ensemble/timeseries");
+        const auto strain = h5::read_dataset<double>(ts, "strain"), y_all = h5::read_dataset<double>(ts, series),
+                   s_all = h5::read_dataset<double>(ts, series + "_stderr");
+        std::vector<double> x, y, s;
+        for (std::size_t k = 0; k < strain.size(); ++k)
+          if (strain[k] >= from - 1e-9) {
+            x.push_back(strain[k] - from);
+            y.push_back(y_all[k]);
+            s.push_back(s_all[k]);
+          }
+        ASSERT_GE(x.size(), 8u);
+        ASSERT_LT(x.size(), strain.size());
+        const FitResult direct = fit_exponential_relaxation(x, y, s), whole = fit_exponential_relaxation(strain, y_all, s_all);
+        h5::Group g = h5::open_group(f, std::string("points/") + point + "/ensemble/fits/" + series);
+        EXPECT_EQ(h5::read_attribute<double>(g, "fit_from_strain"), from);
+        EXPECT_NEAR(h5::read_attribute<double>(g, "fit_to_strain"), strain.back(), 1e-12);
+        EXPECT_EQ(h5::read_attribute<std::int32_t>(g, "converged"), direct.converged ? 1 : 0) << point << " " << series;
+        if (!direct.converged) continue;
+        ++compared;
+        const auto stored = h5::read_attribute_array<double>(g, "fit_values");
+        ASSERT_EQ(stored.size(), 3u);
+        for (std::size_t k = 0; k < 3; ++k)
+          EXPECT_NEAR(stored[k], direct.params[k], 1e-9 * std::max(1.0, std::abs(direct.params[k])))
+              << point << " " << series << " parameter " << k;
+        // The window matters: X0 of the whole series' fit is another value.
+        if (whole.converged) {
+          EXPECT_GT(std::abs(stored[1] - whole.params[1]), 1e-6) << point << " " << series;
+        }
+      }
+    EXPECT_GE(compared, 1);  // at least one relaxation fit converged to compare
   }
   std::string changed = tiny_sweep();
   changed.replace(changed.find("values = [0.1, 0.2, 0.3]"), 24, "values = [0.1, 0.2, 0.4]");

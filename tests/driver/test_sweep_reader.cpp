@@ -894,5 +894,36 @@ axis = "contact.frictoin"
   EXPECT_TRUE(contains(table.message, "'fit' must be a list of tables: write [[fit]] sections"));
 }
 
+// --- [relaxation]: where each point's relaxation fits start
+
+TEST(SweepReader, RelaxationWindowIsReadAndCheckedAgainstEveryPointsRun) {
+  EXPECT_EQ(read(std::string(kFitAxes) + kInlineScene).relaxation.fit_from_strain, 0.0);  // the start of shear
+  // The scene's defaults: total_strain 10 sampled every 0.02, so a window
+  // may start up to four samples before the end.
+  EXPECT_EQ(read(std::string(kFitAxes) + "[relaxation]\nfit_from_strain = 2\n" + kInlineScene)
+                .relaxation.fit_from_strain,
+            2.0);
+  EXPECT_EQ(read(std::string(kFitAxes) + "[relaxation]\nfit_from_strain = 9.9\n" + kInlineScene)
+                .relaxation.fit_from_strain,
+            9.9);
+  const std::string late = std::string(kFitAxes) + "[relaxation]\nfit_from_strain = 9.95\n" + kInlineScene;
+  const auto errs = errors_of(late);
+  ASSERT_EQ(errs.size(), 6u) << all_text(errs);  // every point
+  EXPECT_EQ(errs[0].key, "relaxation.fit_from_strain");
+  expect_at(errs[0], late, "9.95");
+  EXPECT_TRUE(contains(errs[0].message, "leaves fewer than four series samples to fit at point 0"));
+  EXPECT_TRUE(contains(errs[0].message, "runs to strain 10"));
+  const SceneError typo = only_error(std::string(kFitAxes) + "[relaxation]\nfit_from_strian = 2\n" + kInlineScene);
+  EXPECT_EQ(typo.key, "relaxation.fit_from_strian");
+  EXPECT_TRUE(contains(typo.message, "unknown key 'fit_from_strian' in [relaxation]; did you mean 'fit_from_strain'?"));
+  const SceneError negative = only_error(std::string(kFitAxes) + "[relaxation]\nfit_from_strain = -1\n" + kInlineScene);
+  EXPECT_EQ(negative.key, "relaxation.fit_from_strain");
+  EXPECT_TRUE(contains(negative.message, "out of range; allowed: [0.0, inf)"));
+  const SceneError text = only_error(std::string(kFitAxes) + "[relaxation]\nfit_from_strain = \"2\"\n" + kInlineScene);
+  EXPECT_TRUE(contains(text.message, "'fit_from_strain' must be a number"));
+  const SceneError not_table = only_error("relaxation = 2\n" + std::string(kFitAxes) + kInlineScene);
+  EXPECT_TRUE(contains(not_table.message, "'relaxation' must be a table")) << not_table.message;
+}
+
 }  // namespace
 }  // namespace rheo2d

@@ -171,7 +171,7 @@ TEST(CrossPointFit, ExcludedSamplesAreLeftOutWithTheirReasonsAndNeverNormalise) 
   missing.point = 91;
   s.push_back(zero);
   s.push_back(missing);
-  s[9].excluded = "no detectable relaxation of s2: G_X = 400 exceeds the simulated strain 220";  // mu = 3
+  s[9].excluded = "no detectable relaxation of s2: G_X = 400 exceeds the strain the fit spans, 220";  // mu = 3
   const auto groups = fit_across_points(FitModel::power_law, s, Normalisation::largest_axis_value);
   ASSERT_EQ(groups.size(), 1u);
   const GroupFit& g = groups[0];
@@ -287,7 +287,7 @@ TEST(RelaxationVerdict, EachReasonForNoDetectableRelaxationGivesNaN) {
   failed.message = "fewer than 3 distinct x";
   const std::vector<Case> cases{
       {failed, {}, 10, "the fit did not converge: fewer than 3 distinct x"},
-      {made_up({0.4, 0.8, 30}, {0.01, 0.01, 2}), {}, 20, "G_X = 30 exceeds the simulated strain 20"},
+      {made_up({0.4, 0.8, 30}, {0.01, 0.01, 2}), {}, 20, "G_X = 30 exceeds the strain the fit spans, 20"},
       {made_up({0.4, 0.8, 5}, {0.01, 0.01, 2}), {0.01, 0.01, 5}, 20, "the error of G_X (5)"},
       {made_up({0.4, 0.8, 5}, {0.01, 0.01, 6}), {}, 20, "the error of G_X (6)"},
       {made_up({0.5, 0.509, 2}, {0.008, 0.006, 0.5}), {}, 20, "the amplitude |X0 - X_inf| = 0.009 is not larger than its error 0.01"},

@@ -136,8 +136,8 @@ def relaxation_fit(g):
     """An ensemble/fits/<series> group: {"X_inf", "X0", "G_X"} and their errors
     "dX_inf", ... (the larger of covariance and bootstrap), "detectable"
     (bool; from the attribute, or for files without it (format 2): converged with
-    finite values), "verdict", "converged", "message", "simulated_strain",
-    and "raw": the optimiser's fit_values (diagnosis only; None if absent)."""
+    finite values), "verdict", "converged", "message", "fit_from_strain" (0 for
+    files before it), "fitted_strain" (the strain the fit spans) and "raw": the optimiser's fit_values (diagnosis only; None if absent)."""
     a = g.attrs
     names = [_text(n) for n in a["parameters"]]
     values = np.asarray(a["values"], dtype=float)
@@ -155,14 +155,22 @@ def relaxation_fit(g):
     else:
         out["detectable"] = converged and all(np.isfinite(out.get(n, math.nan)) for n in RELAXATION_PARAMETERS)
         out["verdict"] = "relaxes" if out["detectable"] else f"no relaxation fit: {out['message']}"
-    out["simulated_strain"] = float(a["simulated_strain"]) if "simulated_strain" in a else math.nan
+    out["fit_from_strain"] = float(a["fit_from_strain"]) if "fit_from_strain" in a else 0.0
+    if "fit_to_strain" in a:
+        out["fitted_strain"] = float(a["fit_to_strain"]) - out["fit_from_strain"]
+    else:  # format 3: the fit spanned the run
+        out["fitted_strain"] = float(a["simulated_strain"]) if "simulated_strain" in a else math.nan
     out["raw"] = (dict(zip(names, np.asarray(a["fit_values"], dtype=float))) if "fit_values" in a else None)
     return out
 
 
 def relax_curve(fit, G):
-    """X(G) = X_inf + (X0 - X_inf) exp(-G / G_X) of a fit's reported values."""
-    return fit["X_inf"] + (fit["X0"] - fit["X_inf"]) * np.exp(-np.asarray(G) / fit["G_X"])
+    """X(G) = X_inf + (X0 - X_inf) exp(-(G - G_0) / G_X) of a fit's reported
+    values, G_0 its fit_from_strain (NaN before G_0: the fit says nothing there)."""
+    G = np.asarray(G, dtype=float)
+    g0 = fit.get("fit_from_strain", 0.0)
+    y = fit["X_inf"] + (fit["X0"] - fit["X_inf"]) * np.exp(-(G - g0) / fit["G_X"])
+    return np.where(G >= g0, y, np.nan)
 
 
 def read_points(f, path, timeseries=False, fits=False, series=()):

@@ -17,9 +17,9 @@ message).
 Drawn, on log-log axes: per group, Gamma_S2 / Gamma_S2(mu_max) +- y_stderr of
 the used points; the fitted curve where the group's fit converged; the
 points excluded because their relaxation was not detectable within the run
-("... exceeds the simulated strain") as upward arrows from the lower bound
-simulated_strain / reference (the point's ensemble/fits/s2 attribute
-simulated_strain); open symbols. The groups' markers are dodged by a few
+("... exceeds the strain the fit spans") as upward arrows from the lower bound
+fitted strain / reference (the point's ensemble/fits/s2 attributes
+fit_to_strain - fit_from_strain); open symbols. The groups' markers are dodged by a few
 per cent in mu_p so they do not hide each other. Points excluded for another reason (an error above the
 value, no amplitude, no convergence) are only listed in the print-out. A
 group without a reference (no used point) is drawn un-normalised, in units
@@ -51,7 +51,7 @@ import paper1_data as pd  # noqa: E402
 PROG = "paper1_friction"
 FIT = "gamma_s2_vs_friction"
 MARKERS = "osD^v<>P*X"
-BEYOND = re.compile(r"exceeds the simulated strain\s+([-+0-9.eE]+)")
+BEYOND = re.compile(r"exceeds the (?:strain the fit spans,|simulated strain)\s+([-+0-9.eE]+)")
 
 
 def beyond_run(reason):
@@ -59,11 +59,11 @@ def beyond_run(reason):
     return "no detectable relaxation" in reason and BEYOND.search(reason) is not None
 
 
-def simulated_strain(f, point, series, reason):
-    """The point's simulated strain: its fit's attribute, else the number in the reason."""
+def fitted_strain(f, point, series, reason):
+    """The strain the point's fit spans: its fit's attributes, else the number in the reason."""
     key = f"points/p{point:04d}/ensemble/fits/{series}"
-    if key in f and "simulated_strain" in f[key].attrs:
-        v = float(f[key].attrs["simulated_strain"])
+    if key in f:
+        v = pd.relaxation_fit(f[key])["fitted_strain"]
         if np.isfinite(v):
             return v
     m = BEYOND.search(reason)
@@ -93,7 +93,7 @@ def main(argv=None):
         quantity = str(attrs.get("quantity", ""))
         series = quantity.split(".")[1] if quantity.startswith("fits.") else "s2"
         for grp in fit["groups"]:
-            grp["strain"] = [simulated_strain(f, int(p), series, r) if beyond_run(r) else math.nan
+            grp["strain"] = [fitted_strain(f, int(p), series, r) if beyond_run(r) else math.nan
                              for p, r in zip(grp["point"], grp["excluded"])]
     normalised = str(attrs.get("normalise", "none")) == "largest_axis_value"
     params = attrs["parameters"]
@@ -150,7 +150,7 @@ def main(argv=None):
                 continue
             if np.isfinite(G) and xi > 0:
                 lb = G / scale
-                print(f"  excluded p{p:04d} mu_p = {xi:<5g} lower bound {lb:.3g} (simulated strain {G:.3g}"
+                print(f"  excluded p{p:04d} mu_p = {xi:<5g} lower bound {lb:.3g} (fitted strain {G:.3g}"
                       + (f" / reference {ref:.3g}" if has_ref else "") + f"): {reason}")
                 ax.plot(xi * dodge, lb, m, color=c, mfc="none", ms=5, label=label)
                 ax.annotate("", xy=(xi * dodge, lb * 2.2), xytext=(xi * dodge, lb),
