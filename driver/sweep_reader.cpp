@@ -429,17 +429,30 @@ class SweepParser {
   }
 
   // A relaxation fit needs samples after its start: at least four (three
-  // parameters and one degree of freedom) at every point.
+  // parameters and one degree of freedom) at every point, counted on the
+  // series grid as the store makes it (every_strain, 2 every_strain, ... up
+  // to total_strain). One error for all the points it affects.
   void check_relaxation_window(const RelaxationFitSpec& r) {
     if (r.fit_from_strain == 0) return;
+    std::vector<int> short_points;
+    std::string first;
     for (const SweepPoint& p : points_) {
       const double every = p.scene.sampling.every_strain, total = p.scene.sampling.total_strain;
-      if (!(r.fit_from_strain + 4 * every <= total + 1e-9))
-        error(fit_from_pos_, "relaxation.fit_from_strain",
-              "'fit_from_strain' = " + toml_float(r.fit_from_strain) + " leaves fewer than four series samples to fit " +
-                  "at point " + std::to_string(p.index) + " (" + p.origin + "), which runs to strain " +
-                  toml_float(total) + " sampled every " + toml_float(every) + ": start the fits earlier");
+      int n = 0;
+      for (int k = 1; k * every <= total + 1e-9; ++k) n += k * every >= r.fit_from_strain - 1e-9 ? 1 : 0;
+      if (n >= 4) continue;
+      if (short_points.empty())
+        first = "point " + std::to_string(p.index) + " (" + p.origin + "), which runs to strain " + toml_float(total) +
+                " sampled every " + toml_float(every) + ", has " + std::to_string(n);
+      short_points.push_back(p.index);
     }
+    if (short_points.empty()) return;
+    const std::string others = short_points.size() > 1
+                                   ? " (and " + std::to_string(short_points.size() - 1) + " more points like it)"
+                                   : "";
+    error(fit_from_pos_, "relaxation.fit_from_strain",
+          "'fit_from_strain' = " + toml_float(r.fit_from_strain) + " leaves fewer than four series samples to fit: " +
+              first + others + ": start the fits earlier");
   }
 
   // [[fit]]: a model across the points (CrossPointFitSpec). The axis is

@@ -214,48 +214,17 @@ void write_fits(hid_t ensemble, const PointReduction& red, const RelaxationFitSp
                     "detectable = 0: no detectable relaxation (reason in verdict), values and errors NaN, "
                     "the optimiser's result in fit_values and fit_errors");
   const std::vector<std::string> names = parameter_names(FitModel::exponential_relaxation);
-  // The grid points inside the window, as strain since its start.
-  std::vector<std::size_t> window;
-  std::vector<double> window_x;
-  for (std::size_t k = 0; k < series.grid().size(); ++k)
-    if (series.grid()[k] >= from - 1e-9) {
-      window.push_back(k);
-      window_x.push_back(series.grid()[k] - from);
-    }
   for (const std::string& name : relaxation_fitted_series()) {
     if (!series.contains(name)) continue;
-    const auto mean = series.mean(name);
-    const auto err = series.standard_error(name);
-    std::vector<double> x, y, s;
-    for (std::size_t j = 0; j < window.size(); ++j) {
-      const std::size_t k = window[j];
-      if (!std::isfinite(mean[k])) continue;
-      x.push_back(window_x[j]);
-      y.push_back(mean[k]);
-      s.push_back(std::isfinite(err[k]) && err[k] > 0 ? err[k] : 0.0);
-    }
-    const bool weighted = !s.empty() && std::all_of(s.begin(), s.end(), [](double v) { return v > 0; });
-    const FitResult f = fit_exponential_relaxation(view(x), view(y), weighted ? view(s) : std::span<const double>{});
-    std::vector<double> boot(f.params.size(), NAN);
-    double boot_failed = 0;
     const auto it = red.on_grid.find(name);
-    const bool one_replica = it == red.on_grid.end() || it->second.size() < 2;
-    if (f.converged && !one_replica) {
-      std::vector<std::vector<double>> replicas_in_window;
-      for (const auto& rep : it->second) {
-        std::vector<double> w;
-        for (std::size_t k : window) w.push_back(rep[k]);
-        replicas_in_window.push_back(std::move(w));
-      }
-      const BootstrapResult b =
-          bootstrap_fit(FitModel::exponential_relaxation, view(window_x), replicas_in_window, 200, seed);
-      if (b.ok) boot = b.errors;
-      boot_failed = b.resamples > 0 ? static_cast<double>(b.failed) / b.resamples : 0.0;
-    }
-    // The strain the fit spans: from its start to the last grid point the
-    // ensemble has a value at.
-    const double to = x.empty() ? NAN : x.back() + from;
-    const RelaxationVerdict v = assess_relaxation(f, view(boot), x.empty() ? NAN : x.back(), boot_failed);
+    const WindowedRelaxation w =
+        fit_relaxation_from(series.grid(), series.mean(name), series.standard_error(name),
+                            it == red.on_grid.end() ? std::vector<std::vector<double>>{} : it->second, from, 200, seed);
+    const FitResult& f = w.fit;
+    const RelaxationVerdict& v = w.verdict;
+    const std::vector<double>& boot = w.bootstrap_errors;
+    const bool one_replica = w.one_replica;
+    const double boot_failed = w.bootstrap_failed_fraction, to = w.fit_to;
     std::vector<double> values(f.params.size(), NAN), errors(f.params.size(), NAN);
     if (v.detectable) {
       values = f.params;

@@ -24,7 +24,7 @@ inline constexpr const char* kSweepFormat = "rheo2d-sweep";
 // relaxation is detectable (else NaN, with the verdict and the optimiser's
 // numbers in fit_values); /fits holds the [[fit]] tables' results.
 // Version 4: a relaxation fit starts at fit_from_strain ([relaxation]) and
-// records fit_from_strain and fit_to_strain (for simulated_strain).
+// records fit_from_strain and fit_to_strain in place of simulated_strain.
 inline constexpr int kSweepFormatVersion = 4;
 
 // The time series whose relaxation each point fits (/points/pNNNN/ensemble/fits/):

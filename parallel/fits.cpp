@@ -486,4 +486,47 @@ RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double
   return v;
 }
 
+WindowedRelaxation fit_relaxation_from(std::span<const double> grid, std::span<const double> mean,
+                                       std::span<const double> standard_error,
+                                       const std::vector<std::vector<double>>& replicas, double from, int resamples,
+                                       std::uint64_t seed) {
+  WindowedRelaxation out;
+  std::vector<std::size_t> window;
+  std::vector<double> window_x;
+  for (std::size_t k = 0; k < grid.size(); ++k)
+    if (grid[k] >= from - 1e-9) {
+      window.push_back(k);
+      window_x.push_back(grid[k] - from);
+    }
+  std::vector<double> x, y, s;
+  for (std::size_t j = 0; j < window.size(); ++j) {
+    const std::size_t k = window[j];
+    if (k >= mean.size() || !std::isfinite(mean[k])) continue;
+    x.push_back(window_x[j]);
+    y.push_back(mean[k]);
+    const double e = k < standard_error.size() ? standard_error[k] : 0.0;
+    s.push_back(std::isfinite(e) && e > 0 ? e : 0.0);
+    out.fit_to = grid[k];
+  }
+  const bool weighted = !s.empty() && std::all_of(s.begin(), s.end(), [](double v) { return v > 0; });
+  out.fit = fit_exponential_relaxation(x, y, weighted ? std::span<const double>(s) : std::span<const double>{});
+  out.bootstrap_errors.assign(out.fit.params.size(), std::numeric_limits<double>::quiet_NaN());
+  out.one_replica = replicas.size() < 2;
+  if (out.fit.converged && !out.one_replica) {
+    std::vector<std::vector<double>> in_window;
+    for (const auto& rep : replicas) {
+      std::vector<double> w;
+      for (std::size_t k : window) w.push_back(k < rep.size() ? rep[k] : std::numeric_limits<double>::quiet_NaN());
+      in_window.push_back(std::move(w));
+    }
+    const BootstrapResult b = bootstrap_fit(FitModel::exponential_relaxation, window_x, in_window, resamples, seed);
+    if (b.ok) out.bootstrap_errors = b.errors;
+    out.bootstrap_failed_fraction = b.resamples > 0 ? static_cast<double>(b.failed) / b.resamples : 0.0;
+  }
+  out.verdict = assess_relaxation(out.fit, out.bootstrap_errors, x.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                                           : out.fit_to - from,
+                                  out.bootstrap_failed_fraction);
+  return out;
+}
+
 }  // namespace rheo2d

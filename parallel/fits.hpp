@@ -123,4 +123,25 @@ struct RelaxationVerdict {
 RelaxationVerdict assess_relaxation(const FitResult& fit, std::span<const double> bootstrap_errors,
                                     double fitted_strain, double bootstrap_failed_fraction = 0);
 
+// The relaxation of one series sampled on `grid` (an ensemble's mean and
+// standard error per grid point, NaN where it has no value; `replicas` each
+// replica's series on the same grid, for the bootstrap), fitted from
+// accumulated strain `from` on: the grid points at x >= from (to 1e-9)
+// against x - from, weighted by the errors when every used point has one;
+// the bootstrap (`resamples`, `seed`) over the same window when there are
+// two or more replicas; the verdict with the strain the fit spans (the last
+// grid point with a value, `fit_to`, minus `from`).
+struct WindowedRelaxation {
+  FitResult fit;
+  std::vector<double> bootstrap_errors;  // NaN per parameter without a bootstrap
+  double bootstrap_failed_fraction = 0;
+  double fit_to = std::numeric_limits<double>::quiet_NaN();
+  bool one_replica = true;  // fewer than two replicas: no bootstrap, covariance errors only
+  RelaxationVerdict verdict;
+};
+WindowedRelaxation fit_relaxation_from(std::span<const double> grid, std::span<const double> mean,
+                                       std::span<const double> standard_error,
+                                       const std::vector<std::vector<double>>& replicas, double from, int resamples,
+                                       std::uint64_t seed);
+
 }  // namespace rheo2d

@@ -15,8 +15,9 @@ contact.friction and preparation.kind (random / presheared). Per point, from
       replicas' mean on a grid of accumulated strain Gamma (4 gamma_0 per period; the
       samples oscillate within a period, so start and end values here are
       means over the first and the last period);
-  fits/{s2, mean_abs_angle, phi, z}: X(Gamma) = X_inf + (X0 - X_inf) exp(-Gamma/Gamma_X)
-      (attributes parameters, values, errors, converged, message);
+  fits/{s2, mean_abs_angle, phi, z}: X(Gamma) = X_inf + (X0 - X_inf) exp(-(Gamma - Gamma_0)/Gamma_X)
+      for Gamma >= Gamma_0 (attribute fit_from_strain; 0 when absent) (attributes parameters,
+      values, errors, converged, message);
   orientation/{bin_edges, first, last}: P(theta) of the folded angle of the
       major axis to y-hat, in 1/deg.
 
@@ -73,8 +74,13 @@ STYLE = {"random": "-", "presheared": "--"}
 
 
 def relax(fit, G):
-    X_inf, X0, G_X = fit["X_inf"], fit["X0"], fit["G_X"]
-    return X_inf + (X0 - X_inf) * np.exp(-G / G_X)
+    """The fit from its start G_0 on (NaN before: the fit says nothing there)."""
+    X_inf, X0, G_X, G0 = fit["X_inf"], fit["X0"], fit["G_X"], fit.get("fit_from_strain", 0.0)
+    G = np.asarray(G, dtype=float)
+    inside = G >= G0 - 1e-9
+    out = np.full(G.shape, np.nan)
+    out[inside] = X_inf + (X0 - X_inf) * np.exp(-(G[inside] - G0) / G_X)
+    return out
 
 
 def read_fit(group):
@@ -96,6 +102,7 @@ def read_fit(group):
         out["detectable"] = bool(int(a["detectable"]))
         out["verdict"] = _text(a["verdict"]) if "verdict" in a else ""
     out["usable"] = out["converged"] and out.get("detectable", True)
+    out["fit_from_strain"] = float(a["fit_from_strain"]) if "fit_from_strain" in a else 0.0
     return out
 
 

@@ -258,6 +258,12 @@ def describe_fit(fit, names):
 
 # --------------------------------------------------------------------------
 
+def fit_from_strain(f, point, name):
+    """Where the point's relaxation fit starts (0 for files before [relaxation])."""
+    key = f"points/p{point:04d}/ensemble/fits/{name}"
+    return float(f[key].attrs.get("fit_from_strain", 0.0)) if key in f else 0.0
+
+
 def relaxation_strain(f, point, name):
     """The relaxation strain of the exponential fit of the ensemble series
     (/points/pNNNN/ensemble/fits/<name>), NaN if absent or not converged."""
@@ -284,8 +290,10 @@ def steady_state_flags(r):
         flags.append(f"bulk pressure {r['pressure']:.2f} != imposed 1")
     if np.isfinite(r["wall_pressure"]) and abs(r["wall_pressure"] - 1.0) > 0.1:
         flags.append(f"wall pressure {r['wall_pressure']:.2f} != imposed 1")
-    if np.isfinite(r["gamma_phi"]) and np.isfinite(r["start"]) and r["gamma_phi"] > r["start"] / 3:
-        flags.append(f"phi relaxes over strain {r['gamma_phi']:.2g} > start_strain/3")
+    # Three relaxation strains after the fit's start: within e^-3 of steady.
+    settled = r.get("phi_fit_from", 0.0) + 3 * r["gamma_phi"]
+    if np.isfinite(r["gamma_phi"]) and np.isfinite(r["start"]) and settled > r["start"]:
+        flags.append(f"phi relaxes over strain {r['gamma_phi']:.2g}: not settled by start_strain")
     return flags
 
 
@@ -328,7 +336,8 @@ def collect(path, f):
                          pressure=get("pressure"), wall_pressure=get("wall_pressure"),
                          J_bulk=get("viscous_number"),
                          start=float(scene_value(scene, "sampling.start_strain", float("nan"))),
-                         gamma_phi=relaxation_strain(f, int(cols["point"][i]), "phi")))
+                         gamma_phi=relaxation_strain(f, int(cols["point"][i]), "phi"),
+                         phi_fit_from=fit_from_strain(f, int(cols["point"][i]), "phi")))
     if not rows:
         raise InputError(f"{path}: no steady-shear point under viscous-number control "
                          f"(drive.kind = \"steady\", drive.control = \"viscous_number\"); "

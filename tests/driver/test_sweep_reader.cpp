@@ -903,16 +903,17 @@ TEST(SweepReader, RelaxationWindowIsReadAndCheckedAgainstEveryPointsRun) {
   EXPECT_EQ(read(std::string(kFitAxes) + "[relaxation]\nfit_from_strain = 2\n" + kInlineScene)
                 .relaxation.fit_from_strain,
             2.0);
-  EXPECT_EQ(read(std::string(kFitAxes) + "[relaxation]\nfit_from_strain = 9.9\n" + kInlineScene)
+  // 9.94 leaves exactly four samples (9.94 ... 10.0), 9.95 three.
+  EXPECT_EQ(read(std::string(kFitAxes) + "[relaxation]\nfit_from_strain = 9.94\n" + kInlineScene)
                 .relaxation.fit_from_strain,
-            9.9);
+            9.94);
   const std::string late = std::string(kFitAxes) + "[relaxation]\nfit_from_strain = 9.95\n" + kInlineScene;
-  const auto errs = errors_of(late);
-  ASSERT_EQ(errs.size(), 6u) << all_text(errs);  // every point
-  EXPECT_EQ(errs[0].key, "relaxation.fit_from_strain");
-  expect_at(errs[0], late, "9.95");
-  EXPECT_TRUE(contains(errs[0].message, "leaves fewer than four series samples to fit at point 0"));
-  EXPECT_TRUE(contains(errs[0].message, "runs to strain 10"));
+  const SceneError e = only_error(late);  // one error for the six points
+  EXPECT_EQ(e.key, "relaxation.fit_from_strain");
+  expect_at(e, late, "9.95");
+  EXPECT_TRUE(contains(e.message, "leaves fewer than four series samples to fit: point 0")) << e.message;
+  EXPECT_TRUE(contains(e.message, "runs to strain 10.0 sampled every 0.02, has 3 (and 5 more points like it)"))
+      << e.message;
   const SceneError typo = only_error(std::string(kFitAxes) + "[relaxation]\nfit_from_strian = 2\n" + kInlineScene);
   EXPECT_EQ(typo.key, "relaxation.fit_from_strian");
   EXPECT_TRUE(contains(typo.message, "unknown key 'fit_from_strian' in [relaxation]; did you mean 'fit_from_strain'?"));

@@ -16,6 +16,7 @@
 #include <functional>
 #include <limits>
 #include <ostream>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -291,6 +292,91 @@ TEST(FitEdgeCases, ParameterNamesFollowTheModelOrder) {
   EXPECT_DOUBLE_EQ(evaluate(FitModel::exponential_relaxation, {1.0, 3.0, 2.0}, 2.0),
                    1.0 + 2.0 * std::exp(-1.0));
   EXPECT_DOUBLE_EQ(evaluate(FitModel::power_law, {2.0, 0.5, 1.0}, 4.0), 2.0);
+}
+
+// --- fit_relaxation_from: a point's relaxation from a chosen strain on
+
+struct Relaxing {
+  std::vector<double> grid, mean, err;
+  std::vector<std::vector<double>> replicas;
+};
+
+// Four replicas of X = 0.2 + 0.5 exp(-G / g) + noise (sd 0.005) on the grid
+// 0.1, 0.2, ..., 10, with their mean and standard error.
+Relaxing relaxing(double g, int replicas = 4) {
+  Relaxing r;
+  for (int k = 1; k <= 100; ++k) r.grid.push_back(0.1 * k);
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  for (int n = 0; n < replicas; ++n) {
+    std::vector<double> y;
+    for (double x : r.grid) y.push_back(0.2 + 0.5 * std::exp(-x / g) + noise(rng));
+    r.replicas.push_back(y);
+  }
+  for (std::size_t k = 0; k < r.grid.size(); ++k) {
+    double m = 0, ss = 0;
+    for (const auto& y : r.replicas) m += y[k] / replicas;
+    for (const auto& y : r.replicas) ss += (y[k] - m) * (y[k] - m);
+    r.mean.push_back(m);
+    r.err.push_back(replicas > 1 ? std::sqrt(ss / (replicas - 1) / replicas) : NAN);
+  }
+  return r;
+}
+
+TEST(FitRelaxationFrom, StartsTheFitWhereAskedAndBootstrapsTheSameWindow) {
+  const Relaxing r = relaxing(2.0);
+  const WindowedRelaxation all = fit_relaxation_from(r.grid, r.mean, r.err, r.replicas, 0.0, 100, 5);
+  const WindowedRelaxation late = fit_relaxation_from(r.grid, r.mean, r.err, r.replicas, 3.0, 100, 5);
+  for (const WindowedRelaxation* w : {&all, &late}) {
+    ASSERT_TRUE(w->verdict.detectable) << w->verdict.reason;
+    EXPECT_FALSE(w->one_replica);
+    EXPECT_DOUBLE_EQ(w->fit_to, r.grid.back());
+    // Against the truth with tolerances from the noise (the mean's sd is
+    // 0.0025 per point; the fit's own errors, weighted by four replicas'
+    // spreads, are not what is tested here).
+    EXPECT_NEAR(w->fit.params[0], 0.2, 0.005);
+    EXPECT_NEAR(w->fit.params[2], 2.0, 0.2);  // G_X does not depend on the start (within 10 %: noisy weights)
+  }
+  // X0 is the value at the window's start.
+  EXPECT_NEAR(all.fit.params[1], 0.7, 0.01);
+  EXPECT_NEAR(late.fit.params[1], 0.2 + 0.5 * std::exp(-1.5), 0.005);  // 0.312, not 0.7
+  // The bootstrap is the replicas' over the same window, against G - 3.
+  std::vector<double> x;
+  std::vector<std::vector<double>> in_window(r.replicas.size());
+  for (std::size_t k = 0; k < r.grid.size(); ++k)
+    if (r.grid[k] >= 3.0 - 1e-9) {
+      x.push_back(r.grid[k] - 3.0);
+      for (std::size_t n = 0; n < r.replicas.size(); ++n) in_window[n].push_back(r.replicas[n][k]);
+    }
+  EXPECT_EQ(x.size(), 71u);  // 3.0, 3.1, ..., 10
+  const BootstrapResult direct = bootstrap_fit(FitModel::exponential_relaxation, x, in_window, 100, 5);
+  ASSERT_TRUE(direct.ok);
+  for (std::size_t p = 0; p < 3; ++p) EXPECT_EQ(late.bootstrap_errors[p], direct.errors[p]) << p;
+}
+
+TEST(FitRelaxationFrom, ARelaxationLongerThanTheWindowIsNotDetectable) {
+  // G = 6 from strain 6 on: the fit spans 4 strains, less than G_X but less
+  // than the run's 10 too: the window, not the run, is what the fit saw.
+  const Relaxing r = relaxing(6.0);
+  const WindowedRelaxation w = fit_relaxation_from(r.grid, r.mean, r.err, r.replicas, 6.0, 100, 5);
+  ASSERT_TRUE(w.fit.converged) << w.fit.message;
+  EXPECT_GT(w.fit.params[2], 4.0);
+  EXPECT_LT(w.fit.params[2], 10.0);
+  EXPECT_FALSE(w.verdict.detectable);
+  EXPECT_NE(w.verdict.reason.find("exceeds the strain the fit spans, 4"), std::string::npos) << w.verdict.reason;
+  // The whole run does see it.
+  EXPECT_TRUE(fit_relaxation_from(r.grid, r.mean, r.err, r.replicas, 0.0, 100, 5).verdict.detectable);
+}
+
+TEST(FitRelaxationFrom, OneReplicaHasNoBootstrapAndGapsAreSkipped) {
+  Relaxing r = relaxing(2.0, 1);
+  r.mean[99] = r.mean[98] = NAN;  // the ensemble's last points missing
+  const WindowedRelaxation w = fit_relaxation_from(r.grid, r.mean, r.err, r.replicas, 1.0, 100, 5);
+  EXPECT_TRUE(w.one_replica);
+  for (double b : w.bootstrap_errors) EXPECT_TRUE(std::isnan(b));
+  EXPECT_DOUBLE_EQ(w.fit_to, r.grid[97]);
+  EXPECT_TRUE(w.fit.converged) << w.fit.message;
+  EXPECT_EQ(w.fit.dof, 89 - 3);  // 1.0, 1.1, ..., 9.8: 89 points
 }
 
 }  // namespace

@@ -10,8 +10,8 @@ from /points/pNNNN/ensemble/ (docs/results-layout.md):
 
   timeseries/{strain, mean_abs_angle, s2, phi, z} and their _stderr: the
       replicas' mean on a grid of accumulated strain Gamma;
-  fits/{mean_abs_angle, s2, phi, z}: X(Gamma) = X_inf + (X0 - X_inf) exp(-Gamma/Gamma_X)
-      with the verdict: detectable = 1 ("relaxes") or 0 ("no detectable
+  fits/{mean_abs_angle, s2, phi, z}: X(Gamma) = X_inf + (X0 - X_inf) exp(-(Gamma - Gamma_0)/Gamma_X)
+      from Gamma_0 = fit_from_strain on, with the verdict: detectable = 1 ("relaxes") or 0 ("no detectable
       relaxation: <reason>", values NaN).
 
 Drawn: four panels against Gamma, <|theta|> (the acute angle of the major axis

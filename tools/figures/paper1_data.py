@@ -169,8 +169,10 @@ def relax_curve(fit, G):
     values, G_0 its fit_from_strain (NaN before G_0: the fit says nothing there)."""
     G = np.asarray(G, dtype=float)
     g0 = fit.get("fit_from_strain", 0.0)
-    y = fit["X_inf"] + (fit["X0"] - fit["X_inf"]) * np.exp(-(G - g0) / fit["G_X"])
-    return np.where(G >= g0, y, np.nan)
+    inside = G >= g0 - 1e-9  # as the store's window
+    out = np.full(G.shape, np.nan)
+    out[inside] = fit["X_inf"] + (fit["X0"] - fit["X_inf"]) * np.exp(-(G[inside] - g0) / fit["G_X"])
+    return out
 
 
 def read_points(f, path, timeseries=False, fits=False, series=()):
