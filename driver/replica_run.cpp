@@ -10,6 +10,7 @@
 #include <ctime>
 
 #include "block_average.hpp"
+#include "steady_state.hpp"
 #include "drive.hpp"
 #include "observables/orientation.hpp"
 #include "version.hpp"
@@ -112,6 +113,78 @@ std::map<std::string, std::pair<double, double>> summarise_samples(const std::ve
   return out;
 }
 
+std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& samples, double start_strain,
+                                 std::map<std::string, std::pair<double, double>>& summary) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  summary["window_stationary"] = {nan, 0.0};
+  summary["transient_end_strain"] = {nan, 0.0};
+  for (const char* n : {"drift_mu", "drift_phi", "drift_pressure"}) summary[n] = {nan, nan};
+  if (scene.drive.kind != DriveKind::steady || !std::isfinite(start_strain)) return "";
+  struct Observable {
+    const char* name;
+    std::vector<double> all, x, window;
+  };
+  Observable obs[] = {{"mu", {}, {}, {}}, {"phi", {}, {}, {}}, {"pressure", {}, {}, {}}};
+  std::vector<double> strain;
+  for (const Sample& s : samples) {
+    if (!(s.strain > 0)) continue;  // the sheared series
+    strain.push_back(s.strain);
+    const double v[] = {s.pressure > 0 ? s.shear / s.pressure : nan, s.phi, s.pressure};
+    for (int k = 0; k < 3; ++k) {
+      obs[k].all.push_back(v[k]);
+      if (s.strain >= start_strain - 1e-12) {
+        obs[k].x.push_back(s.strain);
+        obs[k].window.push_back(v[k]);
+      }
+    }
+  }
+  double transient_end = 0;
+  bool ended = !strain.empty();
+  std::string drifting;
+  bool tested = false, stationary = true;
+  for (const Observable& o : obs) {
+    // MSER on the finite samples (a sample with a non-finite value is
+    // dropped, keeping its strain's place for the others).
+    std::vector<double> y, ys;
+    for (std::size_t k = 0; k < o.all.size(); ++k)
+      if (std::isfinite(o.all[k])) {
+        y.push_back(o.all[k]);
+        ys.push_back(strain[k]);
+      }
+    const TransientEstimate t = mser_truncation(y);
+    if (t.found && t.first_sample < ys.size()) transient_end = std::max(transient_end, ys[t.first_sample]);
+    else ended = false;
+    const DriftTest d = drift_test(o.x, o.window);
+    summary[std::string("drift_") + o.name] = {d.drift, d.drift_error};
+    if (!d.tested) continue;
+    tested = true;
+    if (!d.stationary) {
+      stationary = false;
+      char b[160];
+      std::snprintf(b, sizeof b, "%s%s by %.3g +- %.2g", drifting.empty() ? "" : ", ", o.name, d.drift,
+                    d.drift_error);
+      drifting += b;
+    }
+  }
+  summary["transient_end_strain"] = {ended ? transient_end : nan, 0.0};
+  if (!tested) return "";
+  summary["window_stationary"] = {stationary ? 1.0 : 0.0, 0.0};
+  if (stationary) return "";
+  char b[200];
+  std::snprintf(b, sizeof b, "warning: the averaging window (strain %.4g to %.4g) is not stationary: ", start_strain,
+                strain.back());
+  std::string msg = b + drifting +
+                    " from its first tenth to its last half; its means are not steady-state values (summary "
+                    "window_stationary = 0)";
+  if (ended && transient_end > start_strain) {
+    std::snprintf(b, sizeof b, "; MSER-5 puts the end of the transient at strain %.4g: start later", transient_end);
+    msg += b;
+  } else {
+    msg += "; run longer or start later";
+  }
+  return msg;
+}
+
 void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
                      std::map<std::string, std::pair<double, double>>& summary,
                      std::vector<OscillatoryPeriod>& periods) {
@@ -168,7 +241,8 @@ const std::vector<std::string>& summary_names() {
     std::vector<std::string> n{"mu",      "wall_mu",         "samples",        "viscosity", "wall_viscosity",
                                "eta_prime", "eta_double_prime", "abs_eta_star", "J_prime",   "J_prime_imposed",
                                "z_rate_weighted", "periods", "steady_window_missing", "sampling_start_strain",
-                               "sampling_start_local_strain"};
+                               "sampling_start_local_strain", "window_stationary", "transient_end_strain",
+                               "drift_mu",      "drift_phi",       "drift_pressure"};
     for (const auto& c : sample_columns()) {
       const std::string name = c.name;
       if (name == "strain" || name == "time") continue;
@@ -212,6 +286,7 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     const double start = replica.sampling_start();
     result.summary = summarise_samples(result.samples, start);
     summarise_drive(scene, result.samples, result.summary, result.periods);
+    if (const std::string w = assess_steady_window(scene, result.samples, start, result.summary); !w.empty()) log(w);
     result.summary["steady_window_missing"] = {std::isnan(start) ? 1.0 : 0.0, 0.0};
     if (std::isnan(start)) {
       std::string why = "the strain " + std::to_string(replica.strain()) + " never passed start_strain = " +

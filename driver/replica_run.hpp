@@ -61,6 +61,19 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
                      std::map<std::string, std::pair<double, double>>& summary,
                      std::vector<OscillatoryPeriod>& periods);
 
+// Whether a steady drive's window is steady (parallel/steady_state.hpp), for
+// mu (per sample, shear / pressure), phi and the bulk pressure: the end of
+// the start-up transient by MSER-5 over the whole sheared series, as
+// transient_end_strain (the latest of the three; NaN when one of them may
+// last beyond half the run), and a drift test of each over the window
+// strain >= start_strain, as drift_mu, drift_phi, drift_pressure (the mean
+// of the window's last half minus that of its first tenth, +- its error) and
+// window_stationary (1: no significant drift in any; 0: a drift; NaN: not
+// tested: an oscillatory drive, or fewer than 80 samples in the window).
+// Returns a warning for the log, or "".
+std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& samples, double start_strain,
+                                 std::map<std::string, std::pair<double, double>>& summary);
+
 // Every name a run's summary can hold (summarise_samples and
 // summarise_drive together, sorted): what a sweep's [[fit]] may name as
 // summary.<name>.

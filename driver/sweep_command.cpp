@@ -35,6 +35,7 @@ struct TaskRecord {
   std::string status;
   std::int64_t particle_steps = 0;
   double mu = NAN, phi = NAN;
+  bool drifting = false;  // its steady window failed the drift test (summary window_stationary = 0)
 };
 
 // One task: run the replica, log to its own file, save the part atomically.
@@ -54,6 +55,7 @@ TaskRecord run_task(const Sweep& sweep, const SweepTask& t, const std::string& p
   TaskRecord rec{r.provenance.status, r.provenance.particle_steps};
   if (r.summary.count("mu")) rec.mu = r.summary.at("mu").first;
   if (r.summary.count("phi")) rec.phi = r.summary.at("phi").first;
+  if (const auto w = r.summary.find("window_stationary"); w != r.summary.end()) rec.drifting = w->second.first == 0;
   return rec;
 }
 
@@ -174,9 +176,10 @@ int run_sweep_tasks(const Sweep& sweep, const SweepOptions& o, const ProcessGrou
         }
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double eta = done_cost > 0 ? elapsed * (total_cost - done_cost) / done_cost : 0.0;
-        spdlog::info("[{}/{} done, {} failed] {}: mu = {:.4f}, phi = {:.4f}; {:.3g} particle-steps/s, ETA {}",
+        spdlog::info("[{}/{} done, {} failed] {}: mu = {:.4f}, phi = {:.4f}{}; {:.3g} particle-steps/s, ETA {}",
                      done + failed, todo.size(), failed, where, out.result->mu, out.result->phi,
-                     steps / elapsed, format_duration(eta));
+                     out.result->drifting ? " (window not stationary: see its log)" : "", steps / elapsed,
+                     format_duration(eta));
       });
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);

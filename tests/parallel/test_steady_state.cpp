@@ -1,0 +1,149 @@
+// The steady-window tests on synthetic series with known truths: a decaying
+// transient in noise (MSER-5 cuts where it has decayed into the noise), a
+// transient longer than half the series (not found), drifts of known size
+// (detected, and measured), a transient the window starts in (detected),
+// white noise and a fast oscillation (stationary, with rare false alarms).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "steady_state.hpp"
+
+namespace rheo2d {
+namespace {
+
+std::vector<double> noise(std::size_t n, double sigma, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, sigma);
+  std::vector<double> y(n);
+  for (double& v : y) v = g(rng);
+  return y;
+}
+
+std::vector<double> strains(std::size_t n, double every = 0.02) {
+  std::vector<double> x(n);
+  for (std::size_t k = 0; k < n; ++k) x[k] = every * static_cast<double>(k + 1);
+  return x;
+}
+
+double mean_from(const std::vector<double>& y, std::size_t first) {
+  double s = 0;
+  for (std::size_t k = first; k < y.size(); ++k) s += y[k];
+  return s / static_cast<double>(y.size() - first);
+}
+
+// y = 10 exp(-k / 50) + unit noise, 2000 samples: the transient's area (500)
+// biases the untruncated mean by 0.25, eleven standard errors. MSER-5 must cut
+// after the transient has fallen to the noise (10 e^(-k/50) < 1 from k = 115)
+// but long before half the series, and leave an unbiased mean.
+TEST(SteadyState, MserCutsADecayingTransientWhereItMeetsTheNoise) {
+  const double se = 1 / std::sqrt(2000.0);
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    std::vector<double> y = noise(2000, 1.0, seed);
+    for (std::size_t k = 0; k < y.size(); ++k) y[k] += 10 * std::exp(-static_cast<double>(k) / 50);
+    EXPECT_GT(mean_from(y, 0), 8 * se) << seed;  // the bias the cut removes
+    const TransientEstimate t = mser_truncation(y);
+    EXPECT_TRUE(t.found) << seed;
+    EXPECT_EQ(t.first_sample % 5, 0u);
+    EXPECT_GE(t.first_sample, 60u) << seed;   // 10 e^(-60/50) = 3 noise sigmas: still inside it
+    EXPECT_LE(t.first_sample, 500u) << seed;  // a quarter of the series
+    EXPECT_LT(std::abs(mean_from(y, t.first_sample)), 4 * se * std::sqrt(2000.0 / (2000 - t.first_sample))) << seed;
+  }
+}
+
+TEST(SteadyState, MserSaysWhenTheTransientMayOutlastHalfTheSeries) {
+  // A ramp over the whole series: every truncation up to K/2 lowers the
+  // spread, so the minimum sits at the bound.
+  std::vector<double> y = noise(1000, 0.01, 3);
+  for (std::size_t k = 0; k < y.size(); ++k) y[k] += 1.0 - static_cast<double>(k) / 1000;
+  const TransientEstimate t = mser_truncation(y);
+  EXPECT_FALSE(t.found);
+  EXPECT_EQ(t.first_sample, 500u);
+  EXPECT_FALSE(mser_truncation(std::vector<double>(9, 1.0)).found);  // one batch
+  // A constant series: no truncation is better than none.
+  const TransientEstimate flat = mser_truncation(std::vector<double>(100, 2.0));
+  EXPECT_TRUE(flat.found);
+  EXPECT_EQ(flat.first_sample, 0u);
+}
+
+TEST(SteadyState, DriftOfALineIsTheDifferenceOfTheSegmentMeans) {
+  const auto x = strains(400);
+  std::vector<double> y(x.size());
+  for (std::size_t k = 0; k < y.size(); ++k) y[k] = 0.8 + 0.01 * x[k];
+  // First tenth: samples 0..39 (mean x = 0.02 x 20.5); last half: 200..399
+  // (mean x = 0.02 x 300.5).
+  const DriftTest d = drift_test(x, y);
+  ASSERT_TRUE(d.tested);
+  EXPECT_NEAR(d.drift, 0.01 * 0.02 * (300.5 - 20.5), 1e-12);
+  EXPECT_FALSE(d.stationary);
+}
+
+// White noise of unit variance, 800 samples: the first tenth's mean has a
+// standard error of 1/sqrt(80), the last half's 1/sqrt(400), together 0.122
+// (the blocked estimates read the largest over block sizes, a little more on
+// average, and noisier: blocked errors from 80 samples scatter by tens of per
+// cent). A ramp of 1.5 across the window moves the last half's mean by 1.05
+// against the first tenth's (their centres 0.75 and 0.05 of the way), 8.6
+// nominal errors: always caught, and measured within 4 errors. No drift: |z| > 3 at
+// most 8 times in 200 (0.3 % for a normal z; the blocked errors' scatter
+// widens its tails a little).
+TEST(SteadyState, DriftTestCatchesADriftAndRarelyFlagsNoise) {
+  const auto x = strains(800);
+  int false_alarms = 0;
+  double error_sum = 0;
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    const std::vector<double> y = noise(800, 1.0, seed);
+    const DriftTest none = drift_test(x, y);
+    ASSERT_TRUE(none.tested);
+    error_sum += none.drift_error;
+    false_alarms += none.stationary ? 0 : 1;
+    if (seed > 20) continue;
+    std::vector<double> drifting = y;
+    for (std::size_t k = 0; k < y.size(); ++k) drifting[k] += 1.5 * static_cast<double>(k) / 799;
+    const DriftTest d = drift_test(x, drifting);
+    EXPECT_FALSE(d.stationary) << seed;
+    EXPECT_NEAR(d.drift, 1.05, 4 * d.drift_error) << seed;
+  }
+  EXPECT_LE(false_alarms, 8);
+  EXPECT_GT(error_sum / 200, 0.11);
+  EXPECT_LT(error_sum / 200, 0.15);
+}
+
+// A transient the window starts in: 10 noise sigmas decaying over a tenth
+// of the window, exactly what a straight-line fit would miss.
+TEST(SteadyState, DriftTestCatchesATransientTheWindowStartsIn) {
+  const auto x = strains(1000);
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    std::vector<double> y = noise(1000, 1.0, seed);
+    for (std::size_t k = 0; k < y.size(); ++k) y[k] += -10 * std::exp(-static_cast<double>(k) / 30);
+    EXPECT_FALSE(drift_test(x, y).stationary) << seed;
+  }
+}
+
+// A fast oscillation (20 samples per period) about a constant is stationary.
+TEST(SteadyState, FastOscillationIsStationary) {
+  const auto x = strains(4000, 0.005);
+  int flagged = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    std::vector<double> y = noise(x.size(), 0.1, seed);
+    for (std::size_t k = 0; k < y.size(); ++k) y[k] += 0.5 * std::sin(2 * M_PI * static_cast<double>(k) / 20);
+    flagged += drift_test(x, y).stationary ? 0 : 1;
+  }
+  EXPECT_LE(flagged, 2);
+}
+
+TEST(SteadyState, DriftTestNeedsEightySamplesAndSkipsNonFinite) {
+  EXPECT_FALSE(drift_test(strains(79), std::vector<double>(79, 1.0)).tested);
+  const auto x = strains(200);
+  std::vector<double> y(200, 1.0);
+  for (std::size_t k = 0; k < 200; k += 2) y[k] = NAN;  // 100 finite left
+  const DriftTest d = drift_test(x, y);
+  EXPECT_TRUE(d.tested);
+  EXPECT_TRUE(d.stationary);
+  EXPECT_NEAR(d.drift, 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace rheo2d
