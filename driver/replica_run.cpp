@@ -115,67 +115,85 @@ std::map<std::string, std::pair<double, double>> summarise_samples(const std::ve
 
 std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& samples, double start_strain,
                                  std::map<std::string, std::pair<double, double>>& summary) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  summary["window_stationary"] = {nan, 0.0};
-  summary["transient_end_strain"] = {nan, 0.0};
-  for (const char* n : {"drift_mu", "drift_phi", "drift_pressure"}) summary[n] = {nan, nan};
-  if (scene.drive.kind != DriveKind::steady || !std::isfinite(start_strain)) return "";
+  if (scene.drive.kind != DriveKind::steady) return "";
+  // The sheared series, and for mu the linearised (tau - mu P) / <P> with
+  // mu = <tau>/<P>, the ratio of means the summary reports (per-sample
+  // ratios are heavy-tailed where P dips): over the whole series for MSER,
+  // over the window for the drift test, so the drift is that of the
+  // summary's mu.
+  std::vector<const Sample*> sheared, window;
+  for (const Sample& s : samples) {
+    if (!(s.strain > 0) || !std::isfinite(s.shear) || !std::isfinite(s.pressure)) continue;
+    sheared.push_back(&s);
+    if (std::isfinite(start_strain) && s.strain >= start_strain - 1e-12) window.push_back(&s);
+  }
+  if (sheared.empty()) return "";
+  auto linearised_mu = [](const std::vector<const Sample*>& set) {
+    double tau = 0, p = 0;
+    for (const Sample* s : set) {
+      tau += s->shear;
+      p += s->pressure;
+    }
+    std::vector<double> out;
+    if (!(p > 0)) return out;
+    const double mu = tau / p, mean_p = p / static_cast<double>(set.size());
+    for (const Sample* s : set) out.push_back((s->shear - mu * s->pressure) / mean_p);
+    return out;
+  };
+  auto column = [](const std::vector<const Sample*>& set, double Sample::*field) {
+    std::vector<double> out;
+    for (const Sample* s : set) out.push_back(s->*field);
+    return out;
+  };
+  auto strains = column(sheared, &Sample::strain), window_strains = column(window, &Sample::strain);
   struct Observable {
     const char* name;
-    std::vector<double> all, x, window;
+    std::vector<double> all, in_window;
   };
-  Observable obs[] = {{"mu", {}, {}, {}}, {"phi", {}, {}, {}}, {"pressure", {}, {}, {}}};
-  std::vector<double> strain;
-  for (const Sample& s : samples) {
-    if (!(s.strain > 0)) continue;  // the sheared series
-    strain.push_back(s.strain);
-    const double v[] = {s.pressure > 0 ? s.shear / s.pressure : nan, s.phi, s.pressure};
-    for (int k = 0; k < 3; ++k) {
-      obs[k].all.push_back(v[k]);
-      if (s.strain >= start_strain - 1e-12) {
-        obs[k].x.push_back(s.strain);
-        obs[k].window.push_back(v[k]);
-      }
-    }
-  }
+  const Observable obs[] = {{"mu", linearised_mu(sheared), linearised_mu(window)},
+                            {"phi", column(sheared, &Sample::phi), column(window, &Sample::phi)},
+                            {"pressure", column(sheared, &Sample::pressure), column(window, &Sample::pressure)}};
+
+  // The end of the transient, the latest over the three (MSER on a series'
+  // finite samples; any one that may outlast half the run leaves it unknown).
   double transient_end = 0;
-  bool ended = !strain.empty();
-  std::string drifting;
-  bool tested = false, stationary = true;
+  bool ended = true;
   for (const Observable& o : obs) {
-    // MSER on the finite samples (a sample with a non-finite value is
-    // dropped, keeping its strain's place for the others).
     std::vector<double> y, ys;
     for (std::size_t k = 0; k < o.all.size(); ++k)
       if (std::isfinite(o.all[k])) {
         y.push_back(o.all[k]);
-        ys.push_back(strain[k]);
+        ys.push_back(strains[k]);
       }
     const TransientEstimate t = mser_truncation(y);
     if (t.found && t.first_sample < ys.size()) transient_end = std::max(transient_end, ys[t.first_sample]);
     else ended = false;
-    const DriftTest d = drift_test(o.x, o.window);
-    summary[std::string("drift_") + o.name] = {d.drift, d.drift_error};
+  }
+  if (ended) summary["transient_end_strain"] = {transient_end, 0.0};
+
+  std::string drifting;
+  bool tested = false, stationary = true;
+  for (const Observable& o : obs) {
+    const DriftTest d = drift_test(window_strains, o.in_window);
     if (!d.tested) continue;
     tested = true;
-    if (!d.stationary) {
-      stationary = false;
-      char b[160];
-      std::snprintf(b, sizeof b, "%s%s by %.3g +- %.2g", drifting.empty() ? "" : ", ", o.name, d.drift,
-                    d.drift_error);
-      drifting += b;
-    }
+    summary[std::string("drift_") + o.name] = {d.drift, d.drift_error};
+    if (d.stationary) continue;
+    stationary = false;
+    char b[160];
+    std::snprintf(b, sizeof b, "%s%s drifts by %.3g +- %.2g", drifting.empty() ? "" : ", ", o.name, d.drift,
+                  d.drift_error);
+    drifting += b;
   }
-  summary["transient_end_strain"] = {ended ? transient_end : nan, 0.0};
   if (!tested) return "";
   summary["window_stationary"] = {stationary ? 1.0 : 0.0, 0.0};
   if (stationary) return "";
   char b[200];
   std::snprintf(b, sizeof b, "warning: the averaging window (strain %.4g to %.4g) is not stationary: ", start_strain,
-                strain.back());
+                window_strains.back());
   std::string msg = b + drifting +
-                    " from its first tenth to its last half; its means are not steady-state values (summary "
-                    "window_stationary = 0)";
+                    " (the mean of its last half less that of its first tenth); its means are not steady-state "
+                    "values (summary window_stationary = 0)";
   if (ended && transient_end > start_strain) {
     std::snprintf(b, sizeof b, "; MSER-5 puts the end of the transient at strain %.4g: start later", transient_end);
     msg += b;

@@ -62,20 +62,21 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
                      std::vector<OscillatoryPeriod>& periods);
 
 // Whether a steady drive's window is steady (parallel/steady_state.hpp), for
-// mu (per sample, shear / pressure), phi and the bulk pressure: the end of
-// the start-up transient by MSER-5 over the whole sheared series, as
-// transient_end_strain (the latest of the three; NaN when one of them may
-// last beyond half the run), and a drift test of each over the window
-// strain >= start_strain, as drift_mu, drift_phi, drift_pressure (the mean
-// of the window's last half minus that of its first tenth, +- its error) and
-// window_stationary (1: no significant drift in any; 0: a drift; NaN: not
-// tested: an oscillatory drive, or fewer than 80 samples in the window).
-// Returns a warning for the log, or "".
+// mu (its linearised series (tau - mu P) / <P>, whose mean is the summary's
+// ratio of means), phi and the bulk pressure. Adds to the summary only what
+// it could measure: transient_end_strain, where MSER-5 over the whole
+// sheared series puts the end of the start-up transient (the latest of the
+// three; absent when one of them may last beyond half the run); and, for a
+// window strain >= start_strain of at least DriftTest::min_samples samples,
+// drift_mu, drift_phi, drift_pressure (the mean of the window's last half
+// less that of its first tenth, +- its error) and window_stationary (1: no
+// significant drift in any; 0: a drift). Oscillatory drives: nothing.
+// Returns a warning for the log when the window drifts, else "".
 std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& samples, double start_strain,
                                  std::map<std::string, std::pair<double, double>>& summary);
 
-// Every name a run's summary can hold (summarise_samples and
-// summarise_drive together, sorted): what a sweep's [[fit]] may name as
+// Every name a run's summary can hold (summarise_samples, summarise_drive
+// and assess_steady_window together, sorted): what a sweep's [[fit]] may name as
 // summary.<name>.
 const std::vector<std::string>& summary_names();
 

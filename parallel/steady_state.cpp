@@ -1,10 +1,12 @@
 #include "steady_state.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
 #include "block_average.hpp"
+#include "running_stats.hpp"
 
 namespace rheo2d {
 
@@ -48,11 +50,36 @@ DriftTest drift_test(std::span<const double> x, std::span<const double> y) {
     if (std::isfinite(x[k]) && std::isfinite(y[k])) ys.push_back(y[k]);
   if (ys.size() < DriftTest::min_samples) return out;
   const std::size_t n = ys.size();
-  const std::vector<double> first(ys.begin(), ys.begin() + static_cast<std::ptrdiff_t>(n / 10)),
-      last(ys.begin() + static_cast<std::ptrdiff_t>(n - n / 2), ys.end());
-  const BlockEstimate a = block_average(first), b = block_average(last);
-  out.drift = b.mean - a.mean;
-  out.drift_error = std::hypot(a.standard_error, b.standard_error);
+  auto stats = [&](std::size_t lo, std::size_t hi) {
+    RunningStats r;
+    for (std::size_t k = lo; k < hi; ++k) r.add(ys[k]);
+    return r;
+  };
+  const RunningStats first = stats(0, n / 10), last = stats(n - n / 2, n);
+  // Statistical inefficiency of the last half about its least-squares line:
+  // a drift left in would count as correlation and hide itself, and the
+  // first tenth may hold the very transient being tested for.
+  const std::size_t h = n / 2, h0 = n - h;
+  std::vector<double> residual(h);
+  {
+    const double c = 0.5 * static_cast<double>(h - 1);
+    double sxx = 0, sxy = 0;
+    for (std::size_t k = 0; k < h; ++k) {
+      sxx += (k - c) * (k - c);
+      sxy += (k - c) * (ys[h0 + k] - last.mean());
+    }
+    for (std::size_t k = 0; k < h; ++k) residual[k] = ys[h0 + k] - last.mean() - sxy / sxx * (k - c);
+  }
+  RunningStats r;
+  for (double v : residual) r.add(v);
+  const BlockEstimate blocked = block_average(residual);
+  const double g =
+      r.variance() > 0
+          ? std::max(1.0, static_cast<double>(h) * blocked.standard_error * blocked.standard_error / r.variance())
+          : 1.0;
+  out.drift = last.mean() - first.mean();
+  out.drift_error = std::sqrt(g * (first.variance() / static_cast<double>(n / 10) +
+                                   last.variance() / static_cast<double>(n / 2)));
   out.tested = true;
   out.stationary = std::abs(out.drift) <= DriftTest::z_critical * out.drift_error;
   return out;

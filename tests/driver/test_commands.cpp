@@ -12,6 +12,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <numbers>
@@ -23,6 +24,7 @@
 #include "commands.hpp"
 #include "drive.hpp"
 #include "scene_reader.hpp"
+#include "replica_run.hpp"
 #include "run_store.hpp"
 #include "version.hpp"
 
@@ -100,6 +102,17 @@ TEST(RunCommand, SmallSceneWritesCompleteConsistentFile) {
   ASSERT_TRUE(r.summary.count("phi"));
   EXPECT_NEAR(r.summary.at("phi").first, sum / n, 1e-12);
   EXPECT_EQ(r.summary.at("samples").first, n);
+  // The window's verdict is in the file as assess_steady_window makes it from
+  // the stored samples (a window of 13 samples: too short to test).
+  std::map<std::string, std::pair<double, double>> window;
+  assess_steady_window(read_scene_string(r.provenance.scene_toml), r.samples, r.summary.at("sampling_start_strain").first,
+                       window);
+  EXPECT_FALSE(window.count("window_stationary"));
+  for (const auto& [name, v] : window) {
+    ASSERT_TRUE(r.summary.count(name)) << name;
+    EXPECT_EQ(r.summary.at(name).first, v.first) << name;
+  }
+  EXPECT_FALSE(r.summary.count("window_stationary"));
   EXPECT_EQ(r.final_state.id.size(), r.final_state.x.size());
   EXPECT_GT(r.profiles.n_samples, 0);
   // A shear to strain 1 moves the rows past each other by more than the skin:

@@ -51,14 +51,16 @@ TEST(SteadyWindow, ASettledWindowIsStationary) {
 }
 
 TEST(SteadyWindow, ADriftingPhiIsFlaggedAndMeasured) {
-  // phi rises by 0.01 across the window [3, 10] (350 samples): its last
-  // half's mean lies 0.007 above its first tenth's, 20 errors (0.002 /
-  // sqrt(35) and / sqrt(175) together, 0.00037).
+  // phi rises by 0.01 across the window [3, 10] (351 samples): its last
+  // half's mean lies 0.007 above its first tenth's; the noise alone gives an
+  // error of 0.002 x sqrt(1/35 + 1/175) = 0.00037 (the inefficiency is read
+  // about the window's line, so the ramp does not inflate it): 19 errors.
   Summary sum;
   const std::string w = assess_steady_window(Scene{}, series([](double g) { return 0.01 * (g - 3) / 7; }), 3.0, sum);
   EXPECT_EQ(sum.at("window_stationary").first, 0.0);
   EXPECT_NEAR(sum.at("drift_phi").first, 0.007, 4 * sum.at("drift_phi").second);
-  EXPECT_NE(w.find("is not stationary: phi by 0.00"), std::string::npos) << w;
+  EXPECT_GT(sum.at("drift_phi").first, 10 * sum.at("drift_phi").second);
+  EXPECT_NE(w.find("is not stationary: phi drifts by 0.00"), std::string::npos) << w;
   EXPECT_EQ(w.find("mu by"), std::string::npos) << w;
   EXPECT_NE(w.find("window_stationary = 0"), std::string::npos) << w;
 }
@@ -72,9 +74,8 @@ TEST(SteadyWindow, AWindowInsideATransientIsFlaggedWithWhereItEnds) {
       assess_steady_window(Scene{}, series([](double g) { return -0.05 * std::exp(-g / 1.5); }), 1.0, sum);
   EXPECT_EQ(sum.at("window_stationary").first, 0.0);
   EXPECT_GT(sum.at("drift_phi").first, 0.0);
-  const double end = sum.at("transient_end_strain").first;
-  EXPECT_GT(end, 2.0);
-  EXPECT_LT(end, 7.0);
+  ASSERT_TRUE(sum.count("transient_end_strain"));  // found: before half the run (5.0)
+  EXPECT_GT(sum.at("transient_end_strain").first, 2.0);
   EXPECT_NE(w.find("MSER-5 puts the end of the transient at strain"), std::string::npos) << w;
 }
 
@@ -83,11 +84,16 @@ TEST(SteadyWindow, OscillatoryDrivesAndShortWindowsAreNotTested) {
   osc.drive.kind = DriveKind::oscillatory;
   Summary sum;
   EXPECT_EQ(assess_steady_window(osc, series([](double) { return 0.0; }), 3.0, sum), "");
-  EXPECT_TRUE(std::isnan(sum.at("window_stationary").first));
-  EXPECT_TRUE(std::isnan(sum.at("drift_phi").first));
-  Summary short_window;
-  EXPECT_EQ(assess_steady_window(Scene{}, series([](double) { return 0.0; }), 9.8, short_window), "");  // 10 samples
-  EXPECT_TRUE(std::isnan(short_window.at("window_stationary").first));
+  EXPECT_TRUE(sum.empty());  // nothing measured, nothing written (no NaN for the ensemble to average)
+  Summary short_window;  // 7.0 ... 10: 151 samples, fewer than the test needs
+  EXPECT_EQ(assess_steady_window(Scene{}, series([](double) { return 0.0; }), 7.0, short_window), "");
+  EXPECT_FALSE(short_window.count("window_stationary"));
+  EXPECT_FALSE(short_window.count("drift_phi"));
+  // The transient's end is measured over the whole run, window or not.
+  Summary no_window;
+  assess_steady_window(Scene{}, series([](double) { return 0.0; }), NAN, no_window);
+  EXPECT_TRUE(no_window.count("transient_end_strain"));
+  EXPECT_FALSE(no_window.count("window_stationary"));
 }
 
 }  // namespace

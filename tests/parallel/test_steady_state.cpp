@@ -62,10 +62,9 @@ TEST(SteadyState, MserSaysWhenTheTransientMayOutlastHalfTheSeries) {
   EXPECT_FALSE(t.found);
   EXPECT_EQ(t.first_sample, 500u);
   EXPECT_FALSE(mser_truncation(std::vector<double>(9, 1.0)).found);  // one batch
-  // A constant series: no truncation is better than none.
-  const TransientEstimate flat = mser_truncation(std::vector<double>(100, 2.0));
-  EXPECT_TRUE(flat.found);
-  EXPECT_EQ(flat.first_sample, 0u);
+  // A constant series (0.8: not exact in binary): every truncation is as
+  // good, up to round-off; the cut is found.
+  EXPECT_TRUE(mser_truncation(std::vector<double>(100, 0.8)).found);
 }
 
 TEST(SteadyState, DriftOfALineIsTheDifferenceOfTheSegmentMeans) {
@@ -81,14 +80,14 @@ TEST(SteadyState, DriftOfALineIsTheDifferenceOfTheSegmentMeans) {
 }
 
 // White noise of unit variance, 800 samples: the first tenth's mean has a
-// standard error of 1/sqrt(80), the last half's 1/sqrt(400), together 0.122
-// (the blocked estimates read the largest over block sizes, a little more on
-// average, and noisier: blocked errors from 80 samples scatter by tens of per
-// cent). A ramp of 1.5 across the window moves the last half's mean by 1.05
-// against the first tenth's (their centres 0.75 and 0.05 of the way), 8.6
-// nominal errors: always caught, and measured within 4 errors. No drift: |z| > 3 at
-// most 8 times in 200 (0.3 % for a normal z; the blocked errors' scatter
-// widens its tails a little).
+// standard error of 1/sqrt(80), the last half's 1/sqrt(400), together 0.122,
+// times the square root of the statistical inefficiency read by blocking
+// (1 for white noise, the largest estimate over block sizes: a little more on
+// average). A ramp of 1.5 across the window moves the last half's mean by
+// 1.05 against the first tenth's (their centres 0.75 and 0.05 of the way),
+// (the inefficiency is read about the window's line, so the ramp does not
+// inflate it): 8.6 errors, always caught, and measured within 4 errors. No drift: |z| > 3 at
+// most 4 times in 200 (0.3 % for a normal z: 0.5 expected; P(> 4) < 2e-3).
 TEST(SteadyState, DriftTestCatchesADriftAndRarelyFlagsNoise) {
   const auto x = strains(800);
   int false_alarms = 0;
@@ -106,9 +105,32 @@ TEST(SteadyState, DriftTestCatchesADriftAndRarelyFlagsNoise) {
     EXPECT_FALSE(d.stationary) << seed;
     EXPECT_NEAR(d.drift, 1.05, 4 * d.drift_error) << seed;
   }
-  EXPECT_LE(false_alarms, 8);
-  EXPECT_GT(error_sum / 200, 0.11);
+  EXPECT_LE(false_alarms, 4);
+  EXPECT_GT(error_sum / 200, 0.118);
   EXPECT_LT(error_sum / 200, 0.15);
+}
+
+// Correlated noise: AR(1) with a correlation time of 8 samples. Plain
+// standard errors would be 4x too small (the inefficiency is (1 + a)/(1 - a)
+// = 16 for a = e^(-1/8)) and flag a third of the windows. With the blocked
+// inefficiency: at most 1 % of 400 windows of 200 correlation times (the
+// last half, which the inefficiency is read from, blocks up to 12 of them),
+// and at most 4 % of windows of 50 (blocks up to 4 correlation times fall
+// short of the plateau): the documented price of short windows.
+TEST(SteadyState, CorrelatedNoiseIsNotADrift) {
+  const double a = std::exp(-1.0 / 8);
+  for (const auto& [n, allowed] : {std::pair<std::size_t, int>{1600, 4}, {400, 16}}) {
+    const auto x = strains(n);
+    int false_alarms = 0;
+    for (unsigned seed = 1; seed <= 400; ++seed) {
+      const std::vector<double> e = noise(n, std::sqrt(1 - a * a), seed);
+      std::vector<double> y(n);
+      y[0] = noise(1, 1.0, seed + 1000)[0];
+      for (std::size_t k = 1; k < n; ++k) y[k] = a * y[k - 1] + e[k];
+      false_alarms += drift_test(x, y).stationary ? 0 : 1;
+    }
+    EXPECT_LE(false_alarms, allowed) << n << " samples";
+  }
 }
 
 // A transient the window starts in: 10 noise sigmas decaying over a tenth
@@ -134,11 +156,11 @@ TEST(SteadyState, FastOscillationIsStationary) {
   EXPECT_LE(flagged, 2);
 }
 
-TEST(SteadyState, DriftTestNeedsEightySamplesAndSkipsNonFinite) {
-  EXPECT_FALSE(drift_test(strains(79), std::vector<double>(79, 1.0)).tested);
-  const auto x = strains(200);
-  std::vector<double> y(200, 1.0);
-  for (std::size_t k = 0; k < 200; k += 2) y[k] = NAN;  // 100 finite left
+TEST(SteadyState, DriftTestNeedsEnoughSamplesAndSkipsNonFinite) {
+  EXPECT_FALSE(drift_test(strains(159), std::vector<double>(159, 0.8)).tested);
+  const auto x = strains(400);
+  std::vector<double> y(400, 0.8);
+  for (std::size_t k = 0; k < 400; k += 2) y[k] = NAN;  // 200 finite left
   const DriftTest d = drift_test(x, y);
   EXPECT_TRUE(d.tested);
   EXPECT_TRUE(d.stationary);
