@@ -16,6 +16,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "exit_codes.hpp"
 #include "output_check.hpp"
 #include "process_group.hpp"
 #include "progress.hpp"
@@ -56,20 +57,20 @@ int validate_command(const std::string& scene_path) {
     const Replica probe(scene, 1);
     std::cout << scene_path << ": ok (" << scene.cell.n_particles << " particles, dt = "
               << probe.time_step() << ", " << scene.sampling.total_strain << " strain)\n";
-    return EXIT_SUCCESS;
+    return exit_code::done;
   } catch (const SceneValidationError& e) {
     std::cerr << e.what() << "\n";
-    return 2;
+    return exit_code::bad_input;
   }
 }
 
 int inspect_command(const std::string& path) {
   try {
     std::cout << describe_file(path);
-    return EXIT_SUCCESS;
+    return exit_code::done;
   } catch (const std::exception& e) {
     std::cerr << "rheo2d inspect: " << e.what() << "\n";
-    return 2;
+    return exit_code::bad_input;
   }
 }
 
@@ -80,10 +81,10 @@ int run_command(const RunOptions& options) {
     check_writable(options.output_path);
   } catch (const SceneValidationError& e) {
     std::cerr << e.what() << "\n" << "nothing was run or written\n";
-    return 2;
+    return exit_code::bad_input;
   } catch (const std::exception& e) {
     std::cerr << "rheo2d run: " << e.what() << "; nothing was run\n";
-    return 2;
+    return exit_code::bad_input;
   }
 
   g_signal.store(0);
@@ -97,15 +98,15 @@ int run_command(const RunOptions& options) {
     if (const int sig = g_signal.load()) throw RunInterrupted{sig};
   };
   RunResult result, partial;
-  int code = EXIT_SUCCESS;
+  int code = exit_code::done;
   try {
     result = run_replica(scene, scene_to_toml(scene), options.seed, hooks, &partial);
-    if (result.provenance.status != "complete") code = 3;
+    if (result.provenance.status != "complete") code = exit_code::replicas_failed;
   } catch (const RunInterrupted& i) {
     result = std::move(partial);
     spdlog::warn("signal {} received: writing what was computed ({})", i.signal,
                  result.provenance.status);
-    code = 128 + i.signal;
+    code = exit_code::interrupted(i.signal);
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
@@ -116,9 +117,9 @@ int run_command(const RunOptions& options) {
     write_run(options.output_path, result);
   } catch (const std::exception& e) {
     spdlog::error("could not write {}: {}", options.output_path, e.what());
-    return 4;
+    return exit_code::write_failed;
   }
-  if (code == EXIT_SUCCESS) {
+  if (code == exit_code::done) {
     const std::pair<double, double> none{NAN, NAN};
     const auto mu = result.summary.count("mu") ? result.summary.at("mu") : none;
     const auto phi = result.summary.count("phi") ? result.summary.at("phi") : none;

@@ -23,6 +23,7 @@
 
 #include "commands.hpp"
 #include "ensemble.hpp"
+#include "exit_codes.hpp"
 #include "iterate_store.hpp"
 #include "output_check.hpp"
 #include "progress.hpp"
@@ -209,12 +210,12 @@ int iterate_command(const SweepOptions& o) {
     sweep = read_sweep_file(o.sweep_path);
   } catch (const SceneValidationError& e) {
     std::cerr << e.what() << "\nnothing was run or written\n";
-    return 2;
+    return exit_code::bad_input;
   }
   if (!sweep.iterate) {
     std::cerr << o.sweep_path << ": no [iterate] table: `rheo2d iterate` runs the Iterative method of a sweep "
               << "file with one (docs/paper2.md); for a plain ensemble use `rheo2d sweep`\n";
-    return 2;
+    return exit_code::bad_input;
   }
   const IterationSpec& it = *sweep.iterate;
   if (o.dry_run) {
@@ -234,7 +235,7 @@ int iterate_command(const SweepOptions& o) {
                 flows, references, it.max_rounds, rounds, flows + references + rounds,
                 (flows + references + rounds) /
                     reference_particle_steps_per_core_second(sweep.points.front().scene));
-    return EXIT_SUCCESS;
+    return exit_code::done;
   }
   const std::string parts = parts_directory(o.output_path);
   try {
@@ -242,7 +243,7 @@ int iterate_command(const SweepOptions& o) {
     prepare_parts_directory(parts, sweep, o.resume);
   } catch (const std::exception& e) {
     std::cerr << "rheo2d iterate: " << e.what() << "\n";
-    return 2;
+    return exit_code::bad_input;
   }
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -261,7 +262,7 @@ int iterate_command(const SweepOptions& o) {
     restore_signals();
     spdlog::warn("signal {}: stopped; `rheo2d iterate {} -o {} --resume` continues from the finished replica runs",
                  g_iterate_signal.load(), o.sweep_path, o.output_path);
-    return 128 + g_iterate_signal.load();
+    return exit_code::interrupted(g_iterate_signal.load());
   };
 
   std::vector<PointState> states(sweep.points.size());
@@ -413,10 +414,10 @@ int iterate_command(const SweepOptions& o) {
     write_iteration(o.output_path, sweep, results, prov);
   } catch (const std::exception& e) {
     spdlog::error("could not write {}: {}", o.output_path, e.what());
-    return 4;
+    return exit_code::write_failed;
   }
   spdlog::info("wrote {} ({} points, {} failed) in {}", o.output_path, results.size(), failed, format_duration(wall));
-  return failed ? 3 : EXIT_SUCCESS;
+  return failed ? exit_code::replicas_failed : exit_code::done;
 }
 
 }  // namespace rheo2d

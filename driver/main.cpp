@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "exit_codes.hpp"
 #include "process_group.hpp"
 
 int main(int argc, char** argv) {
@@ -63,7 +64,19 @@ int main(int argc, char** argv) {
   auto* inspect_cmd = app.add_subcommand("inspect", "describe what a results file holds");
   inspect_cmd->add_option("file", inspect_path, "results file (HDF5)")->required();
 
-  CLI11_PARSE(app, argc, argv);
+  // CLI11's own exit codes (105 for a missing file, 106 for a bad option, ...)
+  // would each be one more status to branch on: every parse error is bad
+  // input, reported by CLI11's message; --help still exits 0.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return rheo2d::exit_code::bad_input;
+  }
   for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern(processes.distributed()
@@ -72,7 +85,7 @@ int main(int argc, char** argv) {
 
   if (show_version) {
     std::cout << rheo2d::version_text();
-    return EXIT_SUCCESS;
+    return rheo2d::exit_code::done;
   }
   if (*run_cmd) return rheo2d::run_command(run);
   if (*sweep_cmd) {
@@ -85,12 +98,12 @@ int main(int argc, char** argv) {
         sweep.shard_count = std::stoi(shard.substr(slash + 1));
       } catch (const std::exception&) {
         std::cerr << "rheo2d sweep: --shard takes i/K (e.g. 0/4), not '" << shard << "'\n";
-        return 2;
+        return rheo2d::exit_code::bad_input;
       }
     }
     if (sweep.output_path.empty() && !sweep.dry_run) {
       std::cerr << "rheo2d sweep: --output is required (unless --dry-run)\n";
-      return 2;
+      return rheo2d::exit_code::bad_input;
     }
     return rheo2d::sweep_command(sweep);
   }
@@ -98,7 +111,7 @@ int main(int argc, char** argv) {
     iterate.command_line = run.command_line;
     if (iterate.output_path.empty() && !iterate.dry_run) {
       std::cerr << "rheo2d iterate: --output is required (unless --dry-run)\n";
-      return 2;
+      return rheo2d::exit_code::bad_input;
     }
     return rheo2d::iterate_command(iterate);
   }
@@ -106,5 +119,5 @@ int main(int argc, char** argv) {
   if (*validate_cmd) return rheo2d::validate_command(validate_path);
   if (*inspect_cmd) return rheo2d::inspect_command(inspect_path);
   std::cout << app.help();
-  return EXIT_SUCCESS;
+  return rheo2d::exit_code::done;
 }

@@ -13,6 +13,7 @@
 #include <mutex>
 
 #include "commands.hpp"
+#include "exit_codes.hpp"
 #include "output_check.hpp"
 #include "process_group.hpp"
 #include "progress.hpp"
@@ -75,17 +76,17 @@ int sweep_command(const SweepOptions& o) {
     sweep = read_sweep_file(o.sweep_path);
   } catch (const SceneValidationError& e) {
     std::cerr << e.what() << "\nnothing was run or written\n";
-    return 2;
+    return exit_code::bad_input;
   }
   if (sweep.iterate) {
     std::cerr << o.sweep_path << ": the file has an [iterate] table: run it with `rheo2d iterate`, which runs its "
               << "rounds in order (a sweep would run each point once)\n";
-    return 2;
+    return exit_code::bad_input;
   }
   const ProcessGroup& group = ProcessGroup::current();
   if (o.dry_run) {
     if (group.rank() == 0) std::cout << task_table(sweep);
-    return EXIT_SUCCESS;
+    return exit_code::done;
   }
   // Under MPI each rank takes the tasks of its own shard; the parts directory
   // is shared (one file system), rank 0 creates it and assembles the result.
@@ -93,7 +94,7 @@ int sweep_command(const SweepOptions& o) {
   if (group.distributed()) {
     if (o.shard_count > 1) {
       std::cerr << "rheo2d sweep: --shard and mpirun both split the tasks; use one of them\n";
-      return 2;
+      return exit_code::bad_input;
     }
     mine.shard_index = group.rank();
     mine.shard_count = group.size();
@@ -105,7 +106,7 @@ int run_sweep_tasks(const Sweep& sweep, const SweepOptions& o, const ProcessGrou
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
     std::cerr << "rheo2d sweep: --shard " << o.shard_index << "/" << o.shard_count
               << " is not i/K with 0 <= i < K\n";
-    return 2;
+    return exit_code::bad_input;
   }
   const std::string parts = parts_directory(o.output_path);
   bool setup_failed = false;
@@ -118,7 +119,7 @@ int run_sweep_tasks(const Sweep& sweep, const SweepOptions& o, const ProcessGrou
       setup_failed = true;
     }
   }
-  if (group.any(setup_failed)) return 2;
+  if (group.any(setup_failed)) return exit_code::bad_input;
 
   // This shard's tasks that have no finished part yet.
   std::vector<SweepTask> todo;
@@ -190,29 +191,29 @@ int run_sweep_tasks(const Sweep& sweep, const SweepOptions& o, const ProcessGrou
     spdlog::warn("signal {}: stopped with {} tasks finished and {} not; `rheo2d sweep {} -o {} --resume` "
                  "continues without repeating finished tasks",
                  sig, done + failed + already, interrupted, o.sweep_path, o.output_path);
-    return 128 + sig;
+    return exit_code::interrupted(sig);
   }
   if (group.distributed()) {
     // Every rank's parts are on disk before rank 0 assembles them.
     const bool any_failed = group.any(failed > 0);
     group.barrier();
-    if (group.rank() != 0) return failed ? 3 : EXIT_SUCCESS;
+    if (group.rank() != 0) return failed ? exit_code::replicas_failed : exit_code::done;
     failed = any_failed ? std::max(failed, 1) : failed;
   } else if (o.shard_count > 1) {
     spdlog::info("shard {}/{} finished; when every shard has, `rheo2d merge {} -o {}` assembles the results",
                  o.shard_index, o.shard_count, o.sweep_path, o.output_path);
-    return failed ? 3 : EXIT_SUCCESS;
+    return failed ? exit_code::replicas_failed : exit_code::done;
   }
   SweepProvenance prov{o.command_line, started, utc_now(), host_name(), o.threads, group.size(), wall};
   try {
     assemble_sweep(o.output_path, sweep, parts, prov);
   } catch (const std::exception& e) {
     spdlog::error("could not assemble {}: {}", o.output_path, e.what());
-    return 4;
+    return exit_code::write_failed;
   }
   spdlog::info("wrote {} ({} tasks, {} failed) in {}", o.output_path, sweep.tasks.size(), failed,
                format_duration(wall));
-  return failed ? 3 : EXIT_SUCCESS;
+  return failed ? exit_code::replicas_failed : exit_code::done;
 }
 
 int merge_command(const std::string& sweep_path, const std::string& output_path,
@@ -226,13 +227,13 @@ int merge_command(const std::string& sweep_path, const std::string& output_path,
     assemble_sweep(output_path, sweep, parts, prov);
   } catch (const SceneValidationError& e) {
     std::cerr << e.what() << "\n";
-    return 2;
+    return exit_code::bad_input;
   } catch (const std::exception& e) {
     std::cerr << "rheo2d merge: " << e.what() << "\n";
-    return 2;
+    return exit_code::bad_input;
   }
   spdlog::info("wrote {}", output_path);
-  return EXIT_SUCCESS;
+  return exit_code::done;
 }
 
 }  // namespace rheo2d

@@ -77,9 +77,11 @@ DriftTest drift_test(std::span<const double> x, std::span<const double> y) {
       r.variance() > 0
           ? std::max(1.0, static_cast<double>(h) * blocked.standard_error * blocked.standard_error / r.variance())
           : 1.0;
+  // Both segments' errors from the last half's noise: the first tenth's own
+  // spread would grow with the very transient being tested for and hide it.
   out.drift = last.mean() - first.mean();
-  out.drift_error = std::sqrt(g * (first.variance() / static_cast<double>(n / 10) +
-                                   last.variance() / static_cast<double>(n / 2)));
+  out.drift_error =
+      std::sqrt(g * r.variance() * (1.0 / static_cast<double>(n / 10) + 1.0 / static_cast<double>(n / 2)));
   out.tested = true;
   out.stationary = std::abs(out.drift) <= DriftTest::z_critical * out.drift_error;
   return out;

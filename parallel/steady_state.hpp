@@ -10,17 +10,20 @@
 //
 // * A drift test of a window (after Geweke 1992): the mean of its first
 //   tenth against the mean of its last half, z = (mean_last - mean_first) /
-//   sqrt(se_first^2 + se_last^2); the window drifts when |z| > 4. Each
-//   segment's error is sqrt(g var_segment / n_segment) with g the statistical
-//   inefficiency n se^2 / var of the last half's residual about its
-//   least-squares line, se the residual's blocked error (block_average.hpp):
-//   a tenth of a window is too short to block on its own, a drift left in
-//   would pass for correlation and hide itself, and the first tenth may hold
-//   the transient under test. The test sees a trend and a transient the
-//   window started in alike, and a fast oscillation averages out of both
-//   means. The threshold is 4, not 3: blocked errors read from a dozen
-//   blocks scatter by ~20 % and fall short of the plateau for windows under
-//   ~50 correlation times, widening z's tails.
+//   (sigma sqrt(g (1/n_first + 1/n_last))); the window drifts when |z| > 4.
+//   sigma^2 and g are the variance and the statistical inefficiency
+//   (n se^2 / var, se blocked: block_average.hpp) of the last half's
+//   residual about its least-squares line: the noise of the part of the
+//   window that should be steady. Neither segment's own spread enters: a
+//   transient in the first tenth would inflate it and hide itself, and a
+//   drift left in the last half would pass for correlation. The test sees a
+//   trend and a transient the window started in alike, and a fast
+//   oscillation averages out of both means. The threshold is 4, not 3: g is
+//   read from power-of-two blocks, at least 8 of them, so for a last half
+//   shorter than ~100 correlation times it falls short of its plateau and
+//   scatters, widening z's tails (false alarms measured in
+//   tests/parallel/test_steady_state.cpp: under 1 % per observable for
+//   windows of 200 correlation times, a few per cent at 50).
 #include <cstddef>
 #include <limits>
 #include <span>
@@ -35,7 +38,7 @@ TransientEstimate mser_truncation(std::span<const double> y, int batch = 5);
 
 struct DriftTest {
   static constexpr double z_critical = 4.0;
-  static constexpr std::size_t min_samples = 160;  // blocking the window over 8+ blocks of up to 20 samples; 16 in the first tenth
+  static constexpr std::size_t min_samples = 160;  // 16 in the first tenth, 80 in the last half (blocks of up to 8)
   double drift = std::numeric_limits<double>::quiet_NaN();        // mean(last half) - mean(first tenth)
   double drift_error = std::numeric_limits<double>::quiet_NaN();  // its standard error
   bool tested = false;      // at least min_samples finite values

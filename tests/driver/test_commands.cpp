@@ -6,10 +6,13 @@
 #include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <sys/wait.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -23,6 +26,7 @@
 #include "temp_dir.hpp"
 #include "commands.hpp"
 #include "drive.hpp"
+#include "exit_codes.hpp"
 #include "scene_reader.hpp"
 #include "replica_run.hpp"
 #include "run_store.hpp"
@@ -53,6 +57,31 @@ start_strain = 0.4
 every_strain = 0.05
 wall_margin = 1.0
 )";
+
+// The run's verdict on its window is in the file, as assess_steady_window
+// makes it from the stored samples: the tiny scene sampled every 0.002 has
+// 300 samples in its window [0.4, 1.0], enough to be tested.
+TEST(RunCommand, RunRecordsTheVerdictOnItsWindow) {
+  TempDir dir;
+  std::string text = kTinyScene;
+  text.replace(text.find("every_strain = 0.05"), 19, "every_strain = 0.002");
+  RunOptions o;
+  o.scene_path = dir.write("dense.toml", text).string();
+  o.output_path = (dir.path / "out.h5").string();
+  o.progress_seconds = 1e9;
+  ASSERT_EQ(run_command(o), exit_code::done);
+  const RunResult r = read_run(o.output_path);
+  std::map<std::string, std::pair<double, double>> window;
+  assess_steady_window(read_scene_string(r.provenance.scene_toml), r.samples,
+                       r.summary.at("sampling_start_strain").first, window);
+  ASSERT_TRUE(window.count("window_stationary"));
+  for (const char* name : {"window_stationary", "drift_mu", "drift_phi", "drift_pressure"}) {
+    ASSERT_TRUE(r.summary.count(name)) << name;
+    EXPECT_EQ(r.summary.at(name).first, window.at(name).first) << name;
+    EXPECT_EQ(r.summary.at(name).second, window.at(name).second) << name;
+  }
+  EXPECT_EQ(r.summary.count("transient_end_strain"), window.count("transient_end_strain"));
+}
 
 TEST(RunCommand, BadSceneWritesNothing) {
   TempDir dir;
@@ -102,17 +131,6 @@ TEST(RunCommand, SmallSceneWritesCompleteConsistentFile) {
   ASSERT_TRUE(r.summary.count("phi"));
   EXPECT_NEAR(r.summary.at("phi").first, sum / n, 1e-12);
   EXPECT_EQ(r.summary.at("samples").first, n);
-  // The window's verdict is in the file as assess_steady_window makes it from
-  // the stored samples (a window of 13 samples: too short to test).
-  std::map<std::string, std::pair<double, double>> window;
-  assess_steady_window(read_scene_string(r.provenance.scene_toml), r.samples, r.summary.at("sampling_start_strain").first,
-                       window);
-  EXPECT_FALSE(window.count("window_stationary"));
-  for (const auto& [name, v] : window) {
-    ASSERT_TRUE(r.summary.count(name)) << name;
-    EXPECT_EQ(r.summary.at(name).first, v.first) << name;
-  }
-  EXPECT_FALSE(r.summary.count("window_stationary"));
   EXPECT_EQ(r.final_state.id.size(), r.final_state.x.size());
   EXPECT_GT(r.profiles.n_samples, 0);
   // A shear to strain 1 moves the rows past each other by more than the skin:
@@ -279,6 +297,28 @@ TEST(VersionText, NamesCommitAndFeatures) {
   const std::string v = version_text();
   EXPECT_NE(v.find(build::git_commit), std::string::npos);
   EXPECT_NE(v.find("MPI"), std::string::npos);
+}
+
+// The program's exit statuses are the documented ones (docs/commands.md),
+// CLI11's parse errors included: a missing scene file, an unknown option and
+// a missing argument are bad input (2), not CLI11's 105, 109, 106; --help is 0.
+TEST(ExitCodes, TheProgramExitsWithTheDocumentedStatuses) {
+  TempDir dir;
+  const std::string exe = std::string(RHEO2D_BINARY_DIR) + "/driver/rheo2d";
+  auto status = [&](const std::string& args) {
+    const int raw = std::system((exe + " " + args + " > " + (dir.path / "out.log").string() + " 2>&1").c_str());
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  };
+  const std::string scene = dir.write("ok.toml", kTinyScene).string();
+  EXPECT_EQ(status("--help"), exit_code::done);
+  EXPECT_EQ(status("run " + (dir.path / "missing.toml").string() + " -o x.h5"), exit_code::bad_input);
+  EXPECT_EQ(status("sweep " + (dir.path / "missing.toml").string() + " -o x.h5"), exit_code::bad_input);
+  EXPECT_EQ(status("run " + scene + " -o x.h5 --sede 3"), exit_code::bad_input);
+  EXPECT_EQ(status("run"), exit_code::bad_input);
+  EXPECT_EQ(status("validate " + dir.write("typo.toml", "[cell]\nn_particle = 10\n").string()), exit_code::bad_input);
+  EXPECT_EQ(status("validate " + scene), exit_code::done);
+  EXPECT_EQ(status("run " + scene + " -o " + (dir.path / "no-such-dir" / "out.h5").string()), exit_code::bad_input);
+  EXPECT_EQ(exit_code::interrupted(SIGTERM), 128 + 15);
 }
 
 }  // namespace

@@ -53,8 +53,8 @@ TEST(SteadyWindow, ASettledWindowIsStationary) {
 TEST(SteadyWindow, ADriftingPhiIsFlaggedAndMeasured) {
   // phi rises by 0.01 across the window [3, 10] (351 samples): its last
   // half's mean lies 0.007 above its first tenth's; the noise alone gives an
-  // error of 0.002 x sqrt(1/35 + 1/175) = 0.00037 (the inefficiency is read
-  // about the window's line, so the ramp does not inflate it): 19 errors.
+  // error of 0.002 x sqrt(1/35 + 1/175) = 0.00037 (read about the last
+  // half's line, so the ramp does not inflate it): 19 errors.
   Summary sum;
   const std::string w = assess_steady_window(Scene{}, series([](double g) { return 0.01 * (g - 3) / 7; }), 3.0, sum);
   EXPECT_EQ(sum.at("window_stationary").first, 0.0);
@@ -74,8 +74,10 @@ TEST(SteadyWindow, AWindowInsideATransientIsFlaggedWithWhereItEnds) {
       assess_steady_window(Scene{}, series([](double g) { return -0.05 * std::exp(-g / 1.5); }), 1.0, sum);
   EXPECT_EQ(sum.at("window_stationary").first, 0.0);
   EXPECT_GT(sum.at("drift_phi").first, 0.0);
-  ASSERT_TRUE(sum.count("transient_end_strain"));  // found: before half the run (5.0)
-  EXPECT_GT(sum.at("transient_end_strain").first, 2.0);
+  // Found (before half the run, 5.0), near where the transient falls to one
+  // noise sigma (4.8), and well after where it is 3 sigmas (3.1).
+  ASSERT_TRUE(sum.count("transient_end_strain"));
+  EXPECT_GT(sum.at("transient_end_strain").first, 3.5);
   EXPECT_NE(w.find("MSER-5 puts the end of the transient at strain"), std::string::npos) << w;
 }
 

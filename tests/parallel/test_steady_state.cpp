@@ -79,15 +79,16 @@ TEST(SteadyState, DriftOfALineIsTheDifferenceOfTheSegmentMeans) {
   EXPECT_FALSE(d.stationary);
 }
 
-// White noise of unit variance, 800 samples: the first tenth's mean has a
-// standard error of 1/sqrt(80), the last half's 1/sqrt(400), together 0.122,
-// times the square root of the statistical inefficiency read by blocking
-// (1 for white noise, the largest estimate over block sizes: a little more on
-// average). A ramp of 1.5 across the window moves the last half's mean by
-// 1.05 against the first tenth's (their centres 0.75 and 0.05 of the way),
-// (the inefficiency is read about the window's line, so the ramp does not
-// inflate it): 8.6 errors, always caught, and measured within 4 errors. No drift: |z| > 3 at
-// most 4 times in 200 (0.3 % for a normal z: 0.5 expected; P(> 4) < 2e-3).
+// White noise of unit variance, 800 samples: the difference of the first
+// tenth's mean and the last half's has a standard error of
+// sqrt(1/80 + 1/400) = 0.122, times the square root of the inefficiency read
+// by blocking the last half (1 for white noise, the largest estimate over
+// block sizes: a little more on average). A ramp of 1.5 across the window
+// moves the last half's mean by 1.05 against the first tenth's (their
+// centres 0.75 and 0.05 of the way); the error is read about the last half's
+// line, so the ramp does not inflate it: 8.6 errors, always caught, and
+// measured within 4 errors. No drift: |z| > 4 at most twice in 200 (6e-5 per
+// window for a normal z).
 TEST(SteadyState, DriftTestCatchesADriftAndRarelyFlagsNoise) {
   const auto x = strains(800);
   int false_alarms = 0;
@@ -105,7 +106,7 @@ TEST(SteadyState, DriftTestCatchesADriftAndRarelyFlagsNoise) {
     EXPECT_FALSE(d.stationary) << seed;
     EXPECT_NEAR(d.drift, 1.05, 4 * d.drift_error) << seed;
   }
-  EXPECT_LE(false_alarms, 4);
+  EXPECT_LE(false_alarms, 2);
   EXPECT_GT(error_sum / 200, 0.118);
   EXPECT_LT(error_sum / 200, 0.15);
 }
@@ -113,10 +114,11 @@ TEST(SteadyState, DriftTestCatchesADriftAndRarelyFlagsNoise) {
 // Correlated noise: AR(1) with a correlation time of 8 samples. Plain
 // standard errors would be 4x too small (the inefficiency is (1 + a)/(1 - a)
 // = 16 for a = e^(-1/8)) and flag a third of the windows. With the blocked
-// inefficiency: at most 1 % of 400 windows of 200 correlation times (the
-// last half, which the inefficiency is read from, blocks up to 12 of them),
-// and at most 4 % of windows of 50 (blocks up to 4 correlation times fall
-// short of the plateau): the documented price of short windows.
+// inefficiency of the last half (blocks of up to 64 samples, 8 correlation
+// times, at 1600; 16 at 400, where g reads about half its plateau): at most
+// 1 % of 400 windows of 200 correlation times, and at most 4 % of windows
+// of 50 (a Monte Carlo of the same estimator gives 0.6 % and 2.5-3.3 %):
+// the documented price of short windows.
 TEST(SteadyState, CorrelatedNoiseIsNotADrift) {
   const double a = std::exp(-1.0 / 8);
   for (const auto& [n, allowed] : {std::pair<std::size_t, int>{1600, 4}, {400, 16}}) {
@@ -134,13 +136,24 @@ TEST(SteadyState, CorrelatedNoiseIsNotADrift) {
 }
 
 // A transient the window starts in: 10 noise sigmas decaying over a tenth
-// of the window, exactly what a straight-line fit would miss.
+// of the window, on white and on correlated (AR(1), tau = 8) noise, 1000
+// samples. Its error is read from the last half, so a transient cannot
+// inflate its own error: caught every time.
 TEST(SteadyState, DriftTestCatchesATransientTheWindowStartsIn) {
   const auto x = strains(1000);
+  const double a = std::exp(-1.0 / 8);
   for (unsigned seed = 1; seed <= 20; ++seed) {
-    std::vector<double> y = noise(1000, 1.0, seed);
-    for (std::size_t k = 0; k < y.size(); ++k) y[k] += -10 * std::exp(-static_cast<double>(k) / 30);
-    EXPECT_FALSE(drift_test(x, y).stationary) << seed;
+    std::vector<double> white = noise(1000, 1.0, seed), red(1000);
+    const std::vector<double> e = noise(1000, std::sqrt(1 - a * a), seed + 500);
+    red[0] = e[0];
+    for (std::size_t k = 1; k < red.size(); ++k) red[k] = a * red[k - 1] + e[k];
+    for (std::size_t k = 0; k < 1000; ++k) {
+      const double transient = -10 * std::exp(-static_cast<double>(k) / 30);
+      white[k] += transient;
+      red[k] += transient;
+    }
+    EXPECT_FALSE(drift_test(x, white).stationary) << seed;
+    EXPECT_FALSE(drift_test(x, red).stationary) << seed;
   }
 }
 
