@@ -430,20 +430,20 @@ class SweepParser {
 
   // A relaxation fit needs samples after its start: at least four (three
   // parameters and one degree of freedom) at every point, counted on the
-  // series grid as the store makes it (every_strain, 2 every_strain, ... up
-  // to total_strain). One error for all the points it affects.
+  // series grid the store reduces onto. One error for all the points it
+  // affects.
   void check_relaxation_window(const RelaxationFitSpec& r) {
     if (r.fit_from_strain == 0) return;
     std::vector<int> short_points;
     std::string first;
     for (const SweepPoint& p : points_) {
-      const double every = p.scene.sampling.every_strain, total = p.scene.sampling.total_strain;
-      int n = 0;
-      for (int k = 1; k * every <= total + 1e-9; ++k) n += k * every >= r.fit_from_strain - 1e-9 ? 1 : 0;
+      const auto grid = series_grid(p.scene);
+      const auto n = std::count_if(grid.begin(), grid.end(), [&](double g) { return g >= r.fit_from_strain - 1e-9; });
       if (n >= 4) continue;
       if (short_points.empty())
-        first = "point " + std::to_string(p.index) + " (" + p.origin + "), which runs to strain " + toml_float(total) +
-                " sampled every " + toml_float(every) + ", has " + std::to_string(n);
+        first = "point " + std::to_string(p.index) + " (" + p.origin + "), which runs to strain " +
+                toml_float(p.scene.sampling.total_strain) + " sampled every " +
+                toml_float(p.scene.sampling.every_strain) + ", has " + std::to_string(n);
       short_points.push_back(p.index);
     }
     if (short_points.empty()) return;
@@ -1218,6 +1218,13 @@ std::string read_text(const std::string& path) {
 
 Sweep read_sweep_string(std::string_view text, const std::string& source_name, const std::string& base_dir) {
   return SweepParser(text, source_name, base_dir).run();
+}
+
+std::vector<double> series_grid(const Scene& scene) {
+  std::vector<double> g;
+  const double step = scene.sampling.every_strain;
+  for (int k = 1; k * step <= scene.sampling.total_strain + 1e-9; ++k) g.push_back(k * step);
+  return g;
 }
 
 std::optional<double> parameter_number(const std::string& literal) {

@@ -74,6 +74,10 @@ struct CrossPointFitSpec {
   Normalisation normalisation = Normalisation::none;
 };
 
+// The strains a point's ensemble series are reduced onto (and its relaxation
+// fits sample): every_strain, 2 every_strain, ... up to total_strain.
+std::vector<double> series_grid(const Scene& scene);
+
 // How each point's relaxation fits are made ([relaxation],
 // docs/sweep-reference.md): from which accumulated strain on, so a start-up
 // transient (e.g. the first periods after a preshear stops) does not stand in

@@ -156,13 +156,6 @@ struct PointReduction {
 // (observables/orientation.hpp).
 constexpr const char* kDirector = "director_angle";
 
-std::vector<double> strain_grid(const Scene& scene) {
-  std::vector<double> g;
-  const double step = scene.sampling.every_strain;
-  for (int k = 1; k * step <= scene.sampling.total_strain + 1e-9; ++k) g.push_back(k * step);
-  return g;
-}
-
 // The ensemble's orientation distributions (ellipse points only).
 void write_orientation(hid_t ensemble, const PointReduction& red) {
   const ProfileEnsemble& o = red.orientation;
@@ -425,7 +418,7 @@ void assemble_sweep(const std::string& output, const Sweep& sweep, const std::st
       }
       h5::write_string_dataset(g, "scene_toml", pt.scene_toml);
       h5::Group reps = h5::create_group(g, "replicas");
-      PointReduction red(strain_grid(pt.scene));
+      PointReduction red(series_grid(pt.scene));
       int ok = 0, failed = 0;
       for (const auto& t : sweep.tasks) {
         if (t.point != pt.index) continue;
