@@ -115,12 +115,19 @@ void Replica::shear_to(double target, const std::function<void(const Sample&)>& 
     m.last_sample_time = m.clock.time;
     const double slowest = m.tracks_local_strain ? m.local_strain.slowest_bulk(m.walls, spec.wall_margin)
                                                  : std::numeric_limits<double>::quiet_NaN();
-    if (std::isnan(m.sampling_start) && m.clock.strain >= spec.start_strain - 1e-12 &&
-        (spec.start_local_strain <= 0 || slowest >= spec.start_local_strain)) {
-      m.sampling_start = m.clock.strain;
-      m.sampling_start_local_strain = slowest;
+    if (m.block_samples > 0 && std::isnan(m.sampling_start)) {
+      // The window is chosen after the run: every sample goes into a block.
+      if (m.profile_blocks.empty() || m.profile_blocks.back().sums.samples() == m.block_samples)
+        m.profile_blocks.push_back({m.clock.strain, slowest, ProfileAccumulator(m.profiles.bins())});
+      m.profile_blocks.back().sums.add(m.snapshot());
+    } else {
+      if (std::isnan(m.sampling_start) && m.clock.strain >= spec.start_strain - 1e-12 &&
+          (spec.start_local_strain <= 0 || slowest >= spec.start_local_strain)) {
+        m.sampling_start = m.clock.strain;
+        m.sampling_start_local_strain = slowest;
+      }
+      if (!std::isnan(m.sampling_start)) m.profiles.add(m.snapshot());
     }
-    if (!std::isnan(m.sampling_start)) m.profiles.add(m.snapshot());
     if (on_sample) on_sample(s);
   };
   if (m.drive.kind == DriveKind::steady) {
@@ -214,6 +221,21 @@ double Replica::time_step() const { return impl_->dt; }
 double Replica::strain() const { return impl_->clock.strain; }
 double Replica::sampling_start() const { return impl_->sampling_start; }
 double Replica::sampling_start_local_strain() const { return impl_->sampling_start_local_strain; }
+
+double Replica::start_window_at(double strain) {
+  auto& m = *impl_;
+  if (m.block_samples == 0 || !std::isnan(m.sampling_start))
+    throw std::logic_error("start_window_at: the window is not chosen after the run (sampling.start_strain is a "
+                           "number) or is already chosen");
+  auto first = std::find_if(m.profile_blocks.begin(), m.profile_blocks.end(),
+                            [&](const Impl::ProfileBlock& b) { return b.strain >= strain - 1e-12; });
+  if (first == m.profile_blocks.end()) return m.sampling_start;
+  m.sampling_start = first->strain;
+  m.sampling_start_local_strain = first->local_strain;
+  for (auto b = first; b != m.profile_blocks.end(); ++b) m.profiles.merge(b->sums);
+  m.profile_blocks.clear();
+  return m.sampling_start;
+}
 double Replica::slowest_local_strain() const {
   return impl_->local_strain.slowest_bulk(impl_->walls, impl_->scene.sampling.wall_margin);
 }

@@ -85,6 +85,16 @@ class Replica {
   // The accumulated strain of the first sample in the profiles (the start of
   // the steady-state window); NaN while averaging has not started.
   double sampling_start() const;
+  // With sampling.start_strain = "auto" (scene.sampling.auto_start) the
+  // window is chosen after the run, from its series: until then
+  // sampling_start() is NaN and the profiles are kept in blocks of a few
+  // samples (a multiple of 5, at most ~100 blocks over total_strain). This
+  // starts the window at the first block whose first sample is at strain >=
+  // `strain`, so profiles() holds the samples from there on, and returns
+  // that block's strain (NaN, changing nothing, if no block starts there).
+  // Later samples enter the window as usual. Throws std::logic_error for a
+  // scene without auto_start or a window already chosen.
+  double start_window_at(double strain);
   // The local strain at the slowest-sheared bulk height when averaging began
   // (tracked under every steady drive between walls); NaN before, or else.
   double sampling_start_local_strain() const;

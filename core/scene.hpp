@@ -194,6 +194,10 @@ struct SamplingSpec {
   // shear; 4 gamma_0 per period for oscillatory shear).
   double total_strain = 10.0;   // strain to run after preparation
   double start_strain = 3.0;    // steady-state averages start here
+  // start_strain = "auto" (steady drive): the window starts where the
+  // start-up transient ends, decided from the run's series after it
+  // (driver/replica_run.hpp); start_strain is then not used.
+  bool auto_start = false;
   double every_strain = 0.02;   // steady drive: time-series sample interval in strain
   int per_period = 40;          // oscillatory drive: samples per period (evenly in time)
   double bin_width = 1.0;       // profile bin width in <d>

@@ -68,7 +68,10 @@ Scene round_scene(const Scene& base, const IterationSpec& it, int round, const s
   s.restoring.kind = RestoringKind::profile;
   s.restoring.force_big = force;
   if (std::isfinite(it.round_total_strain)) s.sampling.total_strain = it.round_total_strain;
-  if (std::isfinite(it.round_start_strain)) s.sampling.start_strain = it.round_start_strain;
+  if (std::isfinite(it.round_start_strain)) {
+    s.sampling.start_strain = it.round_start_strain;
+    s.sampling.auto_start = false;
+  }
   // A round after the first starts from a flow that is already sheared
   // everywhere: its averaging waits out the change of force
   // (round_start_strain), not the start of the flow from rest.

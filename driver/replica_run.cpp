@@ -113,92 +113,108 @@ std::map<std::string, std::pair<double, double>> summarise_samples(const std::ve
   return out;
 }
 
+namespace {
+// The series the steady-state tests read: the samples with strain > 0 and a
+// finite shear stress and pressure (optionally from start_strain on), and
+// for mu the linearised (tau - mu P) / <P> with mu = <tau>/<P> over the
+// same samples, the ratio of means the summary reports (per-sample ratios
+// are heavy-tailed where P dips).
+struct SteadySeries {
+  std::vector<double> strain, mu, phi, pressure;
+};
+SteadySeries steady_series(const std::vector<Sample>& samples, double from = 0) {
+  std::vector<const Sample*> set;
+  for (const Sample& s : samples)
+    if (s.strain > 0 && s.strain >= from - 1e-12 && std::isfinite(s.shear) && std::isfinite(s.pressure))
+      set.push_back(&s);
+  SteadySeries out;
+  double tau = 0, p = 0;
+  for (const Sample* s : set) {
+    tau += s->shear;
+    p += s->pressure;
+    out.strain.push_back(s->strain);
+    out.phi.push_back(s->phi);
+    out.pressure.push_back(s->pressure);
+  }
+  if (p > 0) {
+    const double mu = tau / p, mean_p = p / static_cast<double>(set.size());
+    for (const Sample* s : set) out.mu.push_back((s->shear - mu * s->pressure) / mean_p);
+  }
+  return out;
+}
+}  // namespace
+
+TransientEnd find_transient_end(const std::vector<Sample>& samples) {
+  const SteadySeries all = steady_series(samples);
+  TransientEnd out;
+  if (all.strain.empty()) return out;
+  out.bound = all.strain[(all.strain.size() - 1) / 2];
+  out.strain = 0;
+  out.found = true;
+  for (const std::vector<double>* series : {&all.mu, &all.phi, &all.pressure}) {
+    std::vector<double> y, ys;  // a series' finite samples
+    for (std::size_t k = 0; k < series->size(); ++k)
+      if (std::isfinite((*series)[k])) {
+        y.push_back((*series)[k]);
+        ys.push_back(all.strain[k]);
+      }
+    const TransientEstimate t = mser_truncation(y);
+    if (t.found && t.first_sample < ys.size()) out.strain = std::max(out.strain, ys[t.first_sample]);
+    else out.found = false;
+  }
+  if (!out.found) out.strain = std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
 std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& samples, double start_strain,
                                  std::map<std::string, std::pair<double, double>>& summary) {
   if (scene.drive.kind != DriveKind::steady) return "";
-  // The sheared series, and for mu the linearised (tau - mu P) / <P> with
-  // mu = <tau>/<P>, the ratio of means the summary reports (per-sample
-  // ratios are heavy-tailed where P dips): over the whole series for MSER,
-  // over the window for the drift test, so the drift is that of the
-  // summary's mu.
-  std::vector<const Sample*> sheared, window;
-  for (const Sample& s : samples) {
-    if (!(s.strain > 0) || !std::isfinite(s.shear) || !std::isfinite(s.pressure)) continue;
-    sheared.push_back(&s);
-    if (std::isfinite(start_strain) && s.strain >= start_strain - 1e-12) window.push_back(&s);
-  }
-  if (sheared.empty()) return "";
-  auto linearised_mu = [](const std::vector<const Sample*>& set) {
-    double tau = 0, p = 0;
-    for (const Sample* s : set) {
-      tau += s->shear;
-      p += s->pressure;
-    }
-    std::vector<double> out;
-    if (!(p > 0)) return out;
-    const double mu = tau / p, mean_p = p / static_cast<double>(set.size());
-    for (const Sample* s : set) out.push_back((s->shear - mu * s->pressure) / mean_p);
-    return out;
-  };
-  auto column = [](const std::vector<const Sample*>& set, double Sample::*field) {
-    std::vector<double> out;
-    for (const Sample* s : set) out.push_back(s->*field);
-    return out;
-  };
-  auto strains = column(sheared, &Sample::strain), window_strains = column(window, &Sample::strain);
-  struct Observable {
-    const char* name;
-    std::vector<double> all, in_window;
-  };
-  const Observable obs[] = {{"mu", linearised_mu(sheared), linearised_mu(window)},
-                            {"phi", column(sheared, &Sample::phi), column(window, &Sample::phi)},
-                            {"pressure", column(sheared, &Sample::pressure), column(window, &Sample::pressure)}};
+  const TransientEnd transient = find_transient_end(samples);
+  if (!std::isfinite(transient.bound)) return "";  // nothing sheared
+  if (transient.found) summary["transient_end_strain"] = {transient.strain, 0.0};
+  if (!std::isfinite(start_strain)) return "";
 
-  // The end of the transient, the latest over the three (MSER on a series'
-  // finite samples; any one that may outlast half the run leaves it unknown).
-  double transient_end = 0;
-  bool ended = true;
-  for (const Observable& o : obs) {
-    std::vector<double> y, ys;
-    for (std::size_t k = 0; k < o.all.size(); ++k)
-      if (std::isfinite(o.all[k])) {
-        y.push_back(o.all[k]);
-        ys.push_back(strains[k]);
-      }
-    const TransientEstimate t = mser_truncation(y);
-    if (t.found && t.first_sample < ys.size()) transient_end = std::max(transient_end, ys[t.first_sample]);
-    else ended = false;
-  }
-  if (ended) summary["transient_end_strain"] = {transient_end, 0.0};
-
+  // The drift test over the window, mu linearised about the window's own
+  // ratio of means, so the drift is that of the summary's mu.
+  const SteadySeries window = steady_series(samples, start_strain);
+  const std::pair<const char*, const std::vector<double>*> obs[] = {
+      {"mu", &window.mu}, {"phi", &window.phi}, {"pressure", &window.pressure}};
   std::string drifting;
   bool tested = false, stationary = true;
-  for (const Observable& o : obs) {
-    const DriftTest d = drift_test(window_strains, o.in_window);
+  for (const auto& [name, series] : obs) {
+    const DriftTest d = drift_test(window.strain, *series);
     if (!d.tested) continue;
     tested = true;
-    summary[std::string("drift_") + o.name] = {d.drift, d.drift_error};
+    summary[std::string("drift_") + name] = {d.drift, d.drift_error};
     if (d.stationary) continue;
     stationary = false;
     char b[160];
-    std::snprintf(b, sizeof b, "%s%s drifts by %.3g +- %.2g", drifting.empty() ? "" : ", ", o.name, d.drift,
+    std::snprintf(b, sizeof b, "%s%s drifts by %.3g +- %.2g", drifting.empty() ? "" : ", ", name, d.drift,
                   d.drift_error);
     drifting += b;
   }
-  if (!tested) return "";
-  summary["window_stationary"] = {stationary ? 1.0 : 0.0, 0.0};
-  if (stationary) return "";
+  // An automatic start at MSER's bound: the transient may outlast half the
+  // run, so the window is not known to be steady whatever the drift says.
+  const bool cut_at_bound = scene.sampling.auto_start && !transient.found;
+  if (!tested && !cut_at_bound) return "";
+  summary["window_stationary"] = {stationary && !cut_at_bound ? 1.0 : 0.0, 0.0};
+  if (stationary && !cut_at_bound) return "";
   char b[200];
   std::snprintf(b, sizeof b, "warning: the averaging window (strain %.4g to %.4g) is not stationary: ", start_strain,
-                window_strains.back());
-  std::string msg = b + drifting +
-                    " (the mean of its last half less that of its first tenth); its means are not steady-state "
-                    "values (summary window_stationary = 0)";
-  if (ended && transient_end > start_strain) {
-    std::snprintf(b, sizeof b, "; MSER-5 puts the end of the transient at strain %.4g: start later", transient_end);
+                samples.back().strain);
+  std::string msg = b;
+  if (cut_at_bound)
+    msg += std::string("start_strain = \"auto\" found no end of the start-up transient in the first half of the run "
+                       "(MSER-5 on mu, phi, P), so the window is its second half") +
+           (drifting.empty() ? "" : "; ");
+  if (!drifting.empty()) msg += drifting + " (the mean of its last half less that of its first tenth)";
+  msg += "; its means are not steady-state values (summary window_stationary = 0)";
+  if (transient.found && transient.strain > start_strain) {
+    std::snprintf(b, sizeof b, "; MSER-5 puts the end of the transient at strain %.4g: start later", transient.strain);
     msg += b;
   } else {
-    msg += "; run longer or start later";
+    msg += "; run longer";
+    if (!scene.sampling.auto_start) msg += " or start later";
   }
   return msg;
 }
@@ -296,11 +312,18 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
   std::int64_t shear_from = 0, shear_builds_from = 0;
   auto finish = [&](std::string status) {
     prov.status = std::move(status);
+    // start_strain = "auto": the window starts where the transient ends, or
+    // at MSER's bound (half the run) if it found no end there.
+    if (scene.sampling.auto_start && std::isnan(replica.sampling_start())) {
+      const TransientEnd t = find_transient_end(result.samples);
+      if (std::isfinite(t.bound)) replica.start_window_at(t.found ? t.strain : t.bound);
+    }
     result.profiles = replica.profiles();
     result.final_state = replica.state();
     // The steady window starts where the replica began averaging (at
-    // start_strain, or later under sampling.start_local_strain); a run that
-    // ended before then has none: no profiles, no means, and a flag.
+    // start_strain, later under sampling.start_local_strain, or where
+    // "auto" put it); a run that ended before then has none: no profiles,
+    // no means, and a flag.
     const double start = replica.sampling_start();
     result.summary = summarise_samples(result.samples, start);
     summarise_drive(scene, result.samples, result.summary, result.periods);
@@ -309,6 +332,7 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     if (std::isnan(start)) {
       std::string why = "the strain " + std::to_string(replica.strain()) + " never passed start_strain = " +
                         std::to_string(scene.sampling.start_strain);
+      if (scene.sampling.auto_start) why = "the run ended before its first sample";
       if (scene.sampling.start_local_strain > 0 && replica.strain() >= scene.sampling.start_strain - 1e-12)
         why = "the local strain at the slowest-sheared bulk height reached " +
               std::to_string(replica.slowest_local_strain()) + ", not start_local_strain = " +

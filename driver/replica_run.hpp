@@ -5,6 +5,7 @@
 // and seed.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "replica.hpp"
@@ -61,6 +62,20 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
                      std::map<std::string, std::pair<double, double>>& summary,
                      std::vector<OscillatoryPeriod>& periods);
 
+// Where the start-up transient of a steady run ends: MSER-5
+// (parallel/steady_state.hpp) on each of mu (linearised, as below), phi and
+// the bulk pressure over the sheared samples; the latest of the three cuts.
+// `found` is false, strain NaN, when one of them may outlast half the run
+// (MSER's bound): `bound` is the strain at half the sheared samples (NaN
+// with none). start_strain = "auto" starts the window at `strain`, else at
+// `bound`.
+struct TransientEnd {
+  double strain = std::numeric_limits<double>::quiet_NaN();
+  double bound = std::numeric_limits<double>::quiet_NaN();
+  bool found = false;
+};
+TransientEnd find_transient_end(const std::vector<Sample>& samples);
+
 // Whether a steady drive's window is steady (parallel/steady_state.hpp), for
 // mu (its linearised series (tau - mu P) / <P>, whose mean is the summary's
 // ratio of means), phi and the bulk pressure. Adds to the summary only what
@@ -70,7 +85,8 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
 // window strain >= start_strain of at least DriftTest::min_samples samples,
 // drift_mu, drift_phi, drift_pressure (the mean of the window's last half
 // less that of its first tenth, +- its error) and window_stationary (1: no
-// significant drift in any; 0: a drift). Oscillatory drives: nothing.
+// significant drift in any; 0: a drift, or an automatic start at MSER's
+// bound). Oscillatory drives: nothing.
 // Returns a warning for the log when the window drifts, else "".
 std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& samples, double start_strain,
                                  std::map<std::string, std::pair<double, double>>& summary);

@@ -311,8 +311,9 @@ void visit_scene(S& s, V& v) {
 
   v.table("sampling", "What is measured during the sheared run; strains are accumulated, int |gamma_dot| dt");
   v.field("total_strain", s.sampling.total_strain, above(0), "strain to run after preparation");
-  v.field("start_strain", s.sampling.start_strain, at_least(0),
-          "steady-state averages start at this strain (< total_strain)");
+  v.number_or_auto("start_strain", s.sampling.start_strain, s.sampling.auto_start, at_least(0),
+                   "steady-state averages start at this strain (< total_strain), or \"auto\" (steady drive): "
+                   "where the start-up transient ends (MSER-5 on mu, phi, P after the run)");
   v.field("every_strain", s.sampling.every_strain, above(0),
           "steady drive: time-series sample interval in strain (<= total_strain)");
   v.field("per_period", s.sampling.per_period, closed(16, 1e6),
@@ -404,6 +405,23 @@ class SceneReader {
   template <class E, class Names>
   void choice(std::string_view key, E& x, const Names& names, Doc) {
     x = get_enum(*cur_, key, x, names);
+  }
+  // A number in `r`, or the string "auto" (then `automatic` is set and x kept).
+  void number_or_auto(std::string_view key, double& x, bool& automatic, Range r, Doc) {
+    const toml::node* n = cur_->tbl ? cur_->tbl->get(key) : nullptr;
+    if (n && n->is_string()) {
+      const std::string v = get<std::string>(*cur_, key, "", {});
+      const std::string name = dotted(cur_->path, key);
+      if (v == "auto") automatic = true;
+      else if (!bad_.contains(name)) {
+        error(where_[name], name, "'" + std::string(key) + "' = " + toml_string(v) +
+                                      " must be a number or \"auto\"");
+        bad_.insert(name);
+      }
+      return;
+    }
+    field(key, x, r, "");
+    if (n && bad_.contains(dotted(cur_->path, key))) errors_.back().message += " (or \"auto\")";
   }
 
   // The generic accessor: the value of `key` in `t`, or `def` if absent or
@@ -528,7 +546,19 @@ class SceneReader {
     const SizeSpec& sz = s.sizes;
     const Diameters d = diameters(sz);
 
-    if (ok({"sampling.start_strain", "sampling.total_strain"}) && !(s.sampling.start_strain < s.sampling.total_strain))
+    if (s.sampling.auto_start && ok({"sampling.start_strain", "drive.kind"})) {
+      if (s.drive.kind != DriveKind::steady)
+        error_on("sampling.start_strain",
+                 "'start_strain' = \"auto\" needs a steady drive: an oscillatory window starts at a whole period "
+                 "after at least 10 periods or a strain of 10 (PHYSICS.md section 5); set a number");
+      else if (ok({"sampling.start_local_strain"}) && s.sampling.start_local_strain > 0)
+        error_on("sampling.start_strain",
+                 "'start_strain' = \"auto\" and start_local_strain = " + pretty(s.sampling.start_local_strain) +
+                     " are two ways to choose the window's start: set start_strain to a number, or "
+                     "start_local_strain = 0");
+    }
+    if (!s.sampling.auto_start && ok({"sampling.start_strain", "sampling.total_strain"}) &&
+        !(s.sampling.start_strain < s.sampling.total_strain))
       error_on("sampling.start_strain",
                "'start_strain' = " + pretty(s.sampling.start_strain) + " must be below total_strain = " +
                    pretty(s.sampling.total_strain) + ": averaging would start after the run ends");
@@ -661,7 +691,7 @@ class SceneReader {
     // Oscillatory sampling: PHYSICS.md section 5 measures only after >= 10
     // periods or a strain of >= 10, whichever comes first, and the analysis
     // needs whole periods.
-    if (s.drive.kind == DriveKind::oscillatory &&
+    if (s.drive.kind == DriveKind::oscillatory && !s.sampling.auto_start &&
         ok({"drive.kind", "drive.amplitude", "sampling.start_strain", "sampling.total_strain"})) {
       const double per_period = 4 * s.drive.amplitude;  // accumulated strain of one period
       const double need = std::min(10 * per_period, 10.0);
@@ -869,6 +899,9 @@ class SceneWriter {
   void choice(std::string_view key, const E& x, const Names& names, Doc doc) {
     line(key, toml_string(enum_name(x, names)), std::string(doc) + "; one of " + join(enum_names(names), ", ", "\""));
   }
+  void number_or_auto(std::string_view key, const double& x, const bool& automatic, Range r, Doc doc) {
+    line(key, automatic ? toml_string("auto") : toml_float(x), std::string(doc) + "; allowed " + r.text() + " or \"auto\"");
+  }
   std::string take() { return std::move(out_); }
 
  private:
@@ -888,6 +921,9 @@ class KeyLister {
   void field(std::string_view key, const T&, Rest&&...) { keys.push_back(dotted(table_, key)); }
   template <class E, class Names>
   void choice(std::string_view key, const E&, const Names&, Doc) { keys.push_back(dotted(table_, key)); }
+  void number_or_auto(std::string_view key, const double&, const bool&, Range, Doc) {
+    keys.push_back(dotted(table_, key));
+  }
   std::vector<std::string> keys;
 
  private:

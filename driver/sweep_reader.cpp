@@ -679,7 +679,8 @@ class SweepParser {
       // The rounds after the first: their own strains, else the scene's.
       const double start = std::isfinite(it.round_start_strain) ? it.round_start_strain : s.sampling.start_strain;
       const double total = std::isfinite(it.round_total_strain) ? it.round_total_strain : s.sampling.total_strain;
-      if (!(start < total))
+      const bool auto_start = s.sampling.auto_start && !std::isfinite(it.round_start_strain);
+      if (!auto_start && !(start < total))
         refuse("iterate.round_start_strain",
                "the rounds after the first would average from strain " + toml_float(start) + " but end at " +
                    toml_float(total) + ": set round_start_strain below round_total_strain");

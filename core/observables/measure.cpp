@@ -14,7 +14,9 @@ namespace rheo2d {
 
 namespace {
 
-std::vector<double*> all_fields(StripSums& s) {
+// Every field of a StripSums, in one order (StripSums or const StripSums).
+template <class Sums>
+auto all_fields(Sums& s) -> std::vector<decltype(s.area.data())> {
   return {s.area.data(), s.area_big.data(), s.mass.data(), s.m_vx.data(), s.m_vy.data(),
           s.m_omega.data(), s.kin_xx.data(), s.kin_xy.data(), s.kin_yy.data(), s.vir_xx.data(),
           s.vir_yy.data(), s.vir_xy.data(), s.vir_yx.data(), s.centres.data(),
@@ -266,6 +268,23 @@ void ProfileAccumulator::add(const Snapshot& s) {
   ++n_;
   gap_sum_ += gap;
   pressure_ = s.walls.pressure;
+}
+
+void ProfileAccumulator::merge(const ProfileAccumulator& other) {
+  if (other.n_ == 0) return;
+  if (n_ == 0) {
+    *this = other;
+    return;
+  }
+  auto src = all_fields(other.sum_);
+  auto dst = all_fields(sum_);
+  for (std::size_t f = 0; f < src.size(); ++f)
+    for (int k = 0; k < bins_; ++k) dst[f][k] += src[f][k];
+  for (int k = 0; k < kOrientationBins; ++k) pdf_sum_[k] += other.pdf_sum_[k];
+  pdf_n_ += other.pdf_n_;
+  n_ += other.n_;
+  gap_sum_ += other.gap_sum_;
+  pressure_ = other.pressure_;
 }
 
 Profiles ProfileAccumulator::result() const {

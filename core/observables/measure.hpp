@@ -71,8 +71,12 @@ class ProfileAccumulator {
   // is a fraction 1/bins of the instantaneous gap.
   explicit ProfileAccumulator(int bins = 1) : bins_(bins) {}
   void add(const Snapshot& s);
+  // Adds the samples of `other` (an accumulator of the same bins: one block of
+  // a window that is chosen after the run, Replica::start_window_at).
+  void merge(const ProfileAccumulator& other);
   Profiles result() const;
   int bins() const { return bins_; }
+  std::int64_t samples() const { return n_; }
 
  private:
   int bins_;

@@ -108,6 +108,16 @@ struct Replica::Impl {
   // and the local strain at the slowest-sheared bulk height then; NaN until then.
   double sampling_start = std::numeric_limits<double>::quiet_NaN();
   double sampling_start_local_strain = std::numeric_limits<double>::quiet_NaN();
+  // sampling.auto_start: the window is chosen after the run
+  // (Replica::start_window_at), so until then the profiles accumulate in
+  // blocks of block_samples samples, each with the strain and the slowest
+  // local strain of its first sample; 0 otherwise.
+  struct ProfileBlock {
+    double strain, local_strain;
+    ProfileAccumulator sums;
+  };
+  std::vector<ProfileBlock> profile_blocks;
+  std::int64_t block_samples = 0;
 
   Impl(const Scene& s, std::uint64_t seed);
 

@@ -22,6 +22,15 @@ Replica::Impl::Impl(const Scene& s, std::uint64_t seed)
       (s.drive.kind != DriveKind::steady || s.cell.boundary == Boundary::lees_edwards))
     throw std::invalid_argument("sampling.start_local_strain > 0 needs a steady drive between walls");
   tracks_local_strain = s.drive.kind == DriveKind::steady && s.cell.boundary != Boundary::lees_edwards;
+  if (s.sampling.auto_start) {
+    if (s.drive.kind != DriveKind::steady || s.sampling.start_local_strain > 0)
+      throw std::invalid_argument("sampling.start_strain = \"auto\" needs a steady drive and start_local_strain = 0");
+    // At most ~100 blocks over the run (the window's start is then placed
+    // within 1 % of the run after the transient's end), of a multiple of
+    // the 5 samples of MSER-5's batches.
+    const double samples = std::ceil(s.sampling.total_strain / s.sampling.every_strain);
+    block_samples = 5 * std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(samples / 500.0)));
+  }
   set_up();
 }
 
