@@ -72,6 +72,7 @@ HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairLi
         std::ostringstream s;
         s << "overlap of " << 100.0 * overlap / smaller << "% of the smaller diameter between ids "
           << p.id[i] << " and " << p.id[j];
+        if (limits.preparation_overlap_fix) return fail(s.str(), limits.preparation_overlap_fix);
         return fail(s.str(), "contacts are too soft for this pressure or shear rate: raise "
                              "contact.kn_over_P or lower " + std::string(limits.rate_key));
       }

@@ -18,6 +18,9 @@ struct HealthLimits {
   // of the scene's dynamics and drive.
   const char* dt_key = "integration.dt_over_tc";
   const char* rate_key = "drive.inertial_number";
+  // The fix an overlap calls for in the preparation, where there is no shear
+  // rate to lower (set per phase; nullptr: shearing, kn_over_P or the rate).
+  const char* preparation_overlap_fix = nullptr;
 };
 
 struct HealthReport {

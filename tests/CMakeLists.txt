@@ -23,6 +23,8 @@ endif()
 # The command tests run the program itself: build it with them.
 add_dependencies(test_driver rheo2d)
 rheo2d_test_folder(physics physics)
+# Every parameter at the ends of its range (tests/extremes): in the Release leg.
+rheo2d_test_folder(extremes extremes)
 # The architecture map (README.md's folders, docs/architecture.md's files)
 # names every file under core/, parallel/ and driver/.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to a passing test suite: installs
 # what is missing, builds everything (Release, warnings as errors) and runs
-# ctest: unit and physics tests (a test labelled `slow` would be left out;
-# the long validation runs are scenes in cases/).
+# ctest: unit, physics and extremes tests (a test labelled `slow` would be
+# left out; the long validation runs are scenes in cases/).
 #   SANITIZE=address,undefined tools/test.sh   unit and physics tests under ASan/UBSan (not the 4 longest)
 #   SANITIZE=thread tools/test.sh              the scheduler, ensembles and sweep command under TSan
 # TESTS='ctest arguments' replaces a leg's test selection (e.g. TESTS='-R Seam').

@@ -160,6 +160,10 @@ struct Replica::Impl {
   template <class Law>
   bool rotates() const;
   void check_health() const;
+  // A failure of this replica: when the phase's time step is past its
+  // stability limit (only a scene that bypassed the validator), that is
+  // the diagnosis and the hint says which dt key to lower; else `hint`.
+  ReplicaFailure failure(const std::string& cause, const std::string& hint) const;
   bool health_due(std::int64_t step) const {
     return scene.integration.health_every > 0 && step % scene.integration.health_every == 0;
   }

@@ -23,6 +23,16 @@ void Replica::Impl::enter(Phase next) {
       dt = preparation_step.dt;
       damping = scene.preparation.damping;
       clock.shear_rate = 0.0;
+      health.dt_key = "integration.dt_over_tc";
+      // Swelling is at fixed volume, to cell.insertion_packing: above the
+      // particles' jamming fraction it over-compresses them (frictional
+      // alpha = 10 ellipses fail at the default 0.8 and at 0.5, run at 0.3).
+      health.preparation_overlap_fix =
+          next == Phase::swelling
+              ? "the particles swell at fixed volume to cell.insertion_packing, which over-compresses them if "
+                "it is above their jamming fraction (frictional elongated ellipses jam far below 0.8): lower "
+                "cell.insertion_packing, or raise contact.kn_over_P"
+              : "the packing settles under P: raise contact.kn_over_P";
       break;
     case Phase::preshearing:
       // The scene's dynamics, law and step under a steady drive; strain
@@ -32,6 +42,8 @@ void Replica::Impl::enter(Phase next) {
       damping = 0.0;
       clock.strain = clock.shear_strain = 0.0;
       clock.shear_rate = drive.steady_rate;
+      if (overdamped) health.dt_key = "integration.dt_over_tv";
+      health.preparation_overlap_fix = nullptr;
       break;
     case Phase::shearing:
       drive = scene_drive;
@@ -40,6 +52,7 @@ void Replica::Impl::enter(Phase next) {
       clock.time = clock.strain = clock.shear_strain = 0.0;
       clock.shear_rate = drive.shear_rate(0.0);
       if (overdamped) health.dt_key = "integration.dt_over_tv";
+      health.preparation_overlap_fix = nullptr;
       restoring = RestoringField(scene.restoring, scene.gravity, sys.p, profiles.bins(), walls.pressure);
       std::vector<double>().swap(swelling.full_radius);  // no swelling from here on
       std::vector<double>().swap(swelling.full_minor);

@@ -271,7 +271,7 @@ void Replica::Impl::settle(double deadline, const char* stage) {
         why << ", top wall's net force " << wall_force << " P L_x (rest_force " << prep.rest_force
             << "), its speed " << std::abs(walls.vy_top) << " (sqrt(rest_kinetic) "
             << std::sqrt(prep.rest_kinetic) << ")";
-      throw ReplicaFailure(why.str(), "raise preparation.max_time or preparation.damping", clock.step);
+      throw failure(why.str(), "raise preparation.max_time or preparation.damping");
     }
   }
 }

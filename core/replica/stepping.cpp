@@ -1,6 +1,7 @@
 // Stepping: the forces of a configuration and the two integrators'
 // sequencing of a step (walls, clock, particles, forces).
 #include <algorithm>
+#include <sstream>
 #include <string>
 #include <variant>
 
@@ -205,10 +206,10 @@ void Replica::Impl::step_overdamped(const Law& law_now, Observer&& observe) {
     if (lubricated) {
       const ResistanceSolver::Stats st = resistance.solve(p, sys.box, sys.list.pairs(), flow(), fluid, lubrication, kLubricationTolerance);
       if (!st.converged)
-        throw ReplicaFailure("the lubrication resistance solve did not converge (relative residual " +
-                                 std::to_string(st.relative_residual) + " after " + std::to_string(st.iterations) +
-                                 " iterations)",
-                             "raise fluid.lubrication_regularisation or lower drive.viscous_number", clock.step);
+        throw failure("the lubrication resistance solve did not converge (relative residual " +
+                          std::to_string(st.relative_residual) + " after " + std::to_string(st.iterations) +
+                          " iterations)",
+                      "raise fluid.lubrication_regularisation or lower drive.viscous_number");
       add_lubrication(p, sys.box, sys.list.pairs(), recording ? &hydrodynamic : nullptr);
       walls.collect_top_force(p);
     } else {
@@ -247,7 +248,18 @@ void Replica::Impl::run_steps(std::int64_t n, bool record_last) {
 
 void Replica::Impl::check_health() const {
   HealthReport r = inspect_health(sys.p, sys.box, sys.list.pairs(), walls, dt, health);
-  if (!r.ok) throw ReplicaFailure(r.cause, r.hint, clock.step);
+  if (!r.ok) throw failure(r.cause, r.hint);
+}
+
+ReplicaFailure Replica::Impl::failure(const std::string& cause, const std::string& hint) const {
+  const TimeStep& ts = preparing() ? preparation_step : time_step;
+  if (!(dt > ts.limit)) return ReplicaFailure(cause, hint, clock.step);
+  std::ostringstream why;
+  why.precision(4);
+  why << "the time step dt = " << dt << " is " << dt / ts.limit << " times " << ts.limit_reason << " " << ts.limit
+      << " (" << ts.unit_name << " = " << ts.unit << "), the likely cause: lower " << health.dt_key << " to at most "
+      << ts.limit / ts.unit;
+  return ReplicaFailure(cause, why.str(), clock.step);
 }
 
 }  // namespace rheo2d
