@@ -193,12 +193,16 @@ std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& 
                   d.drift_error);
     drifting += b;
   }
-  // An automatic start at MSER's bound: the transient may outlast half the
-  // run, so the window is not known to be steady whatever the drift says.
+  // An automatic start at MSER's bound (the run's second half): MSER reaches
+  // it on a transient longer than half the run, which then drifts through
+  // the window, and also on steady series with slow fluctuations (it cuts
+  // late on correlated noise). The drift test tells the two apart; a window
+  // too short for it is not known to be steady.
   const bool cut_at_bound = scene.sampling.auto_start && !transient.found;
   if (!tested && !cut_at_bound) return "";
-  summary["window_stationary"] = {stationary && !cut_at_bound ? 1.0 : 0.0, 0.0};
-  if (stationary && !cut_at_bound) return "";
+  if (!tested) stationary = false;
+  summary["window_stationary"] = {stationary ? 1.0 : 0.0, 0.0};
+  if (stationary) return "";
   char b[200];
   std::snprintf(b, sizeof b, "warning: the averaging window (strain %.4g to %.4g) is not stationary: ", start_strain,
                 samples.back().strain);
@@ -206,7 +210,7 @@ std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& 
   if (cut_at_bound)
     msg += std::string("start_strain = \"auto\" found no end of the start-up transient in the first half of the run "
                        "(MSER-5 on mu, phi, P), so the window is its second half") +
-           (drifting.empty() ? "" : "; ");
+           (drifting.empty() ? ", too short to test for a drift" : "; ");
   if (!drifting.empty()) msg += drifting + " (the mean of its last half less that of its first tenth)";
   msg += "; its means are not steady-state values (summary window_stationary = 0)";
   if (transient.found && transient.strain > start_strain) {
@@ -217,6 +221,57 @@ std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& 
     if (!scene.sampling.auto_start) msg += " or start later";
   }
   return msg;
+}
+
+std::string assess_periodic_window(const Scene& scene, const std::vector<Sample>& samples,
+                                   const std::vector<OscillatoryPeriod>& periods,
+                                   std::map<std::string, std::pair<double, double>>& summary) {
+  if (scene.drive.kind != DriveKind::oscillatory || periods.size() < kMinDriftPeriods) return "";
+  const double T = make_shear_drive(scene).oscillation.period();
+  // Per period: |eta*|, J' (NaN without a fluid: then not tested) and the
+  // mean phi of its samples (those at t in (t_start, t_start + T]).
+  std::vector<double> at, abs_eta, j_prime, phi;
+  std::size_t next = 0;
+  for (const OscillatoryPeriod& p : periods) {
+    at.push_back(p.accumulated_strain);
+    abs_eta.push_back(p.abs_eta);
+    j_prime.push_back(p.J_prime);
+    const double lo = p.t_start + 1e-9 * T, hi = p.t_start + T * (1 + 1e-9);
+    while (next < samples.size() && samples[next].time <= lo) ++next;
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = next; k < samples.size() && samples[k].time <= hi; ++k)
+      if (std::isfinite(samples[k].phi)) {
+        sum += samples[k].phi;
+        ++n;
+      }
+    phi.push_back(n ? sum / n : std::numeric_limits<double>::quiet_NaN());
+  }
+  const std::pair<const char*, const std::vector<double>*> obs[] = {
+      {"abs_eta_star", &abs_eta}, {"phi", &phi}, {"J_prime", &j_prime}};
+  std::string drifting;
+  bool tested = false, stationary = true;
+  for (const auto& [name, series] : obs) {
+    const DriftTest d = drift_test(at, *series, kMinDriftPeriods);
+    if (!d.tested) continue;
+    tested = true;
+    summary[std::string("drift_") + name] = {d.drift, d.drift_error};
+    if (d.stationary) continue;
+    stationary = false;
+    char b[160];
+    std::snprintf(b, sizeof b, "%s%s drifts by %.3g +- %.2g", drifting.empty() ? "" : ", ", name, d.drift,
+                  d.drift_error);
+    drifting += b;
+  }
+  if (!tested) return "";
+  summary["window_stationary"] = {stationary ? 1.0 : 0.0, 0.0};
+  if (stationary) return "";
+  char b[200];
+  std::snprintf(b, sizeof b, "warning: the %zu analysed periods (strain %.4g to %.4g) are not stationary: ",
+                periods.size(), periods.front().accumulated_strain, periods.back().accumulated_strain + 4 * scene.drive.amplitude);
+  return b + drifting +
+         " (the mean over the last half of the periods less that over the first tenth); their means are not "
+         "steady-state values (summary window_stationary = 0); start later or run longer";
 }
 
 void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
@@ -276,7 +331,7 @@ const std::vector<std::string>& summary_names() {
                                "eta_prime", "eta_double_prime", "abs_eta_star", "J_prime",   "J_prime_imposed",
                                "z_rate_weighted", "periods", "steady_window_missing", "sampling_start_strain",
                                "sampling_start_local_strain", "window_stationary", "transient_end_strain",
-                               "drift_mu",      "drift_phi",       "drift_pressure"};
+                               "drift_mu",      "drift_phi",       "drift_pressure", "drift_abs_eta_star", "drift_J_prime"};
     for (const auto& c : sample_columns()) {
       const std::string name = c.name;
       if (name == "strain" || name == "time") continue;
@@ -328,6 +383,9 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     result.summary = summarise_samples(result.samples, start);
     summarise_drive(scene, result.samples, result.summary, result.periods);
     if (const std::string w = assess_steady_window(scene, result.samples, start, result.summary); !w.empty()) log(w);
+    if (const std::string w = assess_periodic_window(scene, result.samples, result.periods, result.summary);
+        !w.empty())
+      log(w);
     result.summary["steady_window_missing"] = {std::isnan(start) ? 1.0 : 0.0, 0.0};
     if (std::isnan(start)) {
       std::string why = "the strain " + std::to_string(replica.strain()) + " never passed start_strain = " +

@@ -86,13 +86,26 @@ TransientEnd find_transient_end(const std::vector<Sample>& samples);
 // drift_mu, drift_phi, drift_pressure (the mean of the window's last half
 // less that of its first tenth, +- its error) and window_stationary (1: no
 // significant drift in any; 0: a drift, or an automatic start at MSER's
-// bound). Oscillatory drives: nothing.
+// bound in a window too short to test). Oscillatory drives: nothing.
 // Returns a warning for the log when the window drifts, else "".
 std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& samples, double start_strain,
                                  std::map<std::string, std::pair<double, double>>& summary);
 
-// Every name a run's summary can hold (summarise_samples, summarise_drive
-// and assess_steady_window together, sorted): what a sweep's [[fit]] may name as
+// The same verdict for an oscillatory drive, over its analysed periods
+// (summarise_drive's `periods`, whole periods from start_strain on): the
+// drift test (parallel/steady_state.hpp) on the per-period |eta*|, J' and
+// mean phi, a series of nearly independent values, given at least
+// kMinDriftPeriods periods (2 in the first tenth, 10 in the last half).
+// Writes drift_abs_eta_star, drift_J_prime (with a fluid), drift_phi and
+// window_stationary; returns a warning for the log when they drift, else "".
+// Steady drives, or fewer periods: nothing.
+inline constexpr std::size_t kMinDriftPeriods = 20;
+std::string assess_periodic_window(const Scene& scene, const std::vector<Sample>& samples,
+                                   const std::vector<OscillatoryPeriod>& periods,
+                                   std::map<std::string, std::pair<double, double>>& summary);
+
+// Every name a run's summary can hold (summarise_samples, summarise_drive,
+// assess_steady_window and assess_periodic_window together, sorted): what a sweep's [[fit]] may name as
 // summary.<name>.
 const std::vector<std::string>& summary_names();
 

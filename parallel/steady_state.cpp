@@ -43,12 +43,12 @@ TransientEstimate mser_truncation(std::span<const double> y, int batch) {
   return out;
 }
 
-DriftTest drift_test(std::span<const double> x, std::span<const double> y) {
+DriftTest drift_test(std::span<const double> x, std::span<const double> y, std::size_t min_samples) {
   DriftTest out;
   std::vector<double> ys;
   for (std::size_t k = 0; k < x.size() && k < y.size(); ++k)
     if (std::isfinite(x[k]) && std::isfinite(y[k])) ys.push_back(y[k]);
-  if (ys.size() < DriftTest::min_samples) return out;
+  if (ys.size() < std::max<std::size_t>(min_samples, 20)) return out;
   const std::size_t n = ys.size();
   auto stats = [&](std::size_t lo, std::size_t hi) {
     RunningStats r;

@@ -41,11 +41,14 @@ struct DriftTest {
   static constexpr std::size_t min_samples = 160;  // 16 in the first tenth, 80 in the last half (blocks of up to 8)
   double drift = std::numeric_limits<double>::quiet_NaN();        // mean(last half) - mean(first tenth)
   double drift_error = std::numeric_limits<double>::quiet_NaN();  // its standard error
-  bool tested = false;      // at least min_samples finite values
+  bool tested = false;      // at least min_samples (the argument) finite values
   bool stationary = false;  // tested and |drift| <= z_critical * drift_error
 };
 // Samples with a non-finite y are left out (x is not used beyond that: the
-// samples are taken as evenly spaced).
-DriftTest drift_test(std::span<const double> x, std::span<const double> y);
+// samples are taken as evenly spaced). `min_samples` below the default suits
+// short series of nearly independent values (one per oscillation period:
+// 20 leave 2 in the first tenth and 10 in the last half).
+DriftTest drift_test(std::span<const double> x, std::span<const double> y,
+                     std::size_t min_samples = DriftTest::min_samples);
 
 }  // namespace rheo2d

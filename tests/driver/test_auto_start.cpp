@@ -15,6 +15,7 @@
 #include "replica.hpp"
 #include "replica_run.hpp"
 #include "scene_reader.hpp"
+#include "steady_state.hpp"
 
 namespace rheo2d {
 namespace {
@@ -128,9 +129,10 @@ TEST(AutoStart, TheReplicaChoosesItsWindowOnce) {
   EXPECT_THROW(numeric.start_window_at(0.5), std::logic_error);
 }
 
-// 500 samples every 0.02 to 10: phi ramps by 0.05 over the whole run, so
-// MSER-5's minimum sits at its bound (half the run).
-std::vector<Sample> ramp() {
+// 500 samples every 0.02 to 10: phi = 0.75 + phi_of(strain) with noise
+// 0.002, mu 0.3 and P 1 with small noise.
+template <class F>
+std::vector<Sample> series(F phi_of) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g(0.0, 1.0);
   std::vector<Sample> out;
@@ -139,10 +141,16 @@ std::vector<Sample> ramp() {
     s.strain = 0.02 * k;
     s.pressure = 1 + 0.02 * g(rng);
     s.shear = s.pressure * (0.3 + 0.01 * g(rng));
-    s.phi = 0.75 + 0.05 * s.strain / 10 + 0.002 * g(rng);
+    s.phi = 0.75 + phi_of(s.strain) + 0.002 * g(rng);
     out.push_back(s);
   }
   return out;
+}
+
+// phi ramps by 0.05 over the whole run, so MSER-5's minimum sits at its
+// bound (half the run).
+std::vector<Sample> ramp() {
+  return series([](double strain) { return 0.05 * strain / 10; });
 }
 
 TEST(AutoStart, ATransientPastHalfTheRunIsFlaggedNotAveraged) {
@@ -167,6 +175,36 @@ TEST(AutoStart, ATransientPastHalfTheRunIsFlaggedNotAveraged) {
   EXPECT_EQ(numeric.at("window_stationary").first, 0.0);
   EXPECT_EQ(wn.find("found no end"), std::string::npos) << wn;
   EXPECT_NE(wn.find("phi drifts by"), std::string::npos) << wn;
+  // In "auto" mode the drift is named too.
+  EXPECT_NE(w.find("phi drifts by"), std::string::npos) << w;
+}
+
+// MSER also reaches its bound on steady series: here phi is raised by 0.004
+// (2 noise sigmas) from strain 3 to exactly half the run (5), an excursion
+// rather than a trend, so the minimum sits at the bound; the window after it
+// is flat, and the drift test says so: not flagged.
+TEST(AutoStart, ASteadyWindowAtMsersBoundIsJudgedByItsDrift) {
+  const std::vector<Sample> samples = series([](double g) { return g > 3 && g <= 5 + 1e-9 ? 0.004 : 0.0; });
+  const TransientEnd t = find_transient_end(samples);
+  ASSERT_FALSE(t.found);  // the construction: the minimum at the bound
+  const Scene scene = read_scene_string(kScene);
+  Summary sum;
+  const std::string w = assess_steady_window(scene, samples, t.bound, sum);
+  EXPECT_EQ(w, "");
+  EXPECT_EQ(sum.at("window_stationary").first, 1.0);
+  EXPECT_FALSE(sum.count("transient_end_strain"));
+  EXPECT_LE(std::abs(sum.at("drift_phi").first), DriftTest::z_critical * sum.at("drift_phi").second);
+  // A window too short to test (the last 100 of 200 samples of a steep
+  // ramp, 0.02 per unit strain): not known to be steady, so flagged.
+  const std::vector<Sample> ramp_all = series([](double g) { return 0.02 * g; });
+  const std::vector<Sample> short_run(ramp_all.begin(), ramp_all.begin() + 200);
+  const TransientEnd ts = find_transient_end(short_run);
+  ASSERT_FALSE(ts.found);
+  Summary short_sum;
+  const std::string ws = assess_steady_window(scene, short_run, ts.bound, short_sum);
+  EXPECT_EQ(short_sum.at("window_stationary").first, 0.0);
+  EXPECT_FALSE(short_sum.count("drift_phi"));
+  EXPECT_NE(ws.find("too short to test for a drift"), std::string::npos) << ws;
 }
 
 TEST(AutoStart, TheSceneReaderAcceptsAutoForSteadyDrivesOnly) {

@@ -2,15 +2,20 @@
 // synthetic sample series of a steady drive: a window inside a settled
 // series passes, a drifting phi is flagged with its size and named in the
 // warning, a window started inside a decaying transient is flagged with the
-// strain MSER-5 puts its end at, and oscillatory drives are not tested.
+// strain MSER-5 puts its end at, and oscillatory drives are not tested by
+// it. An oscillatory drive's verdict over its analysed periods
+// (assess_periodic_window): steady periods pass, a rising |eta*| and a
+// compacting phi are flagged, too few periods are not tested.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "drive.hpp"
 #include "replica_run.hpp"
 #include "steady_state.hpp"
 
@@ -96,6 +101,105 @@ TEST(SteadyWindow, OscillatoryDrivesAndShortWindowsAreNotTested) {
   assess_steady_window(Scene{}, series([](double) { return 0.0; }), NAN, no_window);
   EXPECT_TRUE(no_window.count("transient_end_strain"));
   EXPECT_FALSE(no_window.count("window_stationary"));
+}
+
+// An oscillatory scene (gamma_0 = 0.1: a period is 0.4 of strain, T = 2 pi /
+// omega of the drive) and `n` analysed periods with per_period samples each:
+// |eta*| = 10 (+ eta_of(k)) with 3 % noise, J' = 0.1 with 3 % noise, phi =
+// 0.8 (+ phi_of(k) within period k) with noise 0.002, plus a breathing
+// oscillation of phi at the drive's frequency that averages out per period.
+struct Oscillating {
+  Scene scene;
+  std::vector<Sample> samples;
+  std::vector<OscillatoryPeriod> periods;
+};
+template <class Eta, class Phi>
+Oscillating oscillating(int n, Eta eta_of, Phi phi_of, unsigned seed = 3) {
+  Oscillating o;
+  o.scene.drive.kind = DriveKind::oscillatory;
+  o.scene.drive.amplitude = 0.1;
+  const double T = make_shear_drive(o.scene).oscillation.period();
+  const int per = o.scene.sampling.per_period;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < n; ++k) {
+    OscillatoryPeriod p;
+    p.index = k;
+    p.t_start = (k + 10) * T;  // the analysis starts after 10 periods
+    p.accumulated_strain = (k + 10) * 0.4;
+    p.abs_eta = (10 + eta_of(k)) * (1 + 0.03 * g(rng));
+    p.J_prime = 0.1 * (1 + 0.03 * g(rng));
+    o.periods.push_back(p);
+    for (int s = 1; s <= per; ++s) {
+      Sample x;
+      x.time = p.t_start + T * s / per;
+      x.strain = p.accumulated_strain + 0.4 * s / per;
+      x.phi = 0.8 + phi_of(k) + 0.004 * std::sin(2 * std::numbers::pi * s / per) + 0.002 * g(rng);
+      o.samples.push_back(x);
+    }
+  }
+  return o;
+}
+
+TEST(PeriodicWindow, SteadyPeriodsAreStationary) {
+  const Oscillating o = oscillating(40, [](int) { return 0.0; }, [](int) { return 0.0; });
+  Summary sum;
+  EXPECT_EQ(assess_periodic_window(o.scene, o.samples, o.periods, sum), "");
+  EXPECT_EQ(sum.at("window_stationary").first, 1.0);
+  for (const char* n : {"drift_abs_eta_star", "drift_phi", "drift_J_prime"}) {
+    ASSERT_TRUE(sum.count(n)) << n;
+    EXPECT_LE(std::abs(sum.at(n).first), DriftTest::z_critical * sum.at(n).second) << n;
+  }
+  // The per-period phi error: noise 0.002 over 40 samples per period, 3.2e-4
+  // per period mean, over the 4 of the first tenth and 20 of the last half
+  // sqrt(1/4 + 1/20) x 3.2e-4 = 1.7e-4: within a factor 2.
+  EXPECT_GT(sum.at("drift_phi").second, 0.5 * 1.7e-4);
+  EXPECT_LT(sum.at("drift_phi").second, 2.0 * 1.7e-4);
+}
+
+TEST(PeriodicWindow, AViscosityRisingOverThePeriodsIsFlagged) {
+  // |eta*| rises by 20 % over 40 periods: the last half's mean lies ~1.3
+  // above the first tenth's, against an error of 0.3 sqrt(1/4 + 1/20) = 0.16.
+  const Oscillating o = oscillating(40, [](int k) { return 2.0 * k / 39; }, [](int) { return 0.0; });
+  Summary sum;
+  const std::string w = assess_periodic_window(o.scene, o.samples, o.periods, sum);
+  EXPECT_EQ(sum.at("window_stationary").first, 0.0);
+  EXPECT_NEAR(sum.at("drift_abs_eta_star").first, 2.0 * (29.5 - 1.5) / 39, 4 * sum.at("drift_abs_eta_star").second);
+  EXPECT_NE(w.find("abs_eta_star drifts by"), std::string::npos) << w;
+  EXPECT_EQ(w.find("phi drifts"), std::string::npos) << w;
+  EXPECT_NE(w.find("40 analysed periods"), std::string::npos) << w;
+}
+
+TEST(PeriodicWindow, ACompactingPackingIsFlaggedByItsPeriodMeans) {
+  // phi compacts by 0.005 over the first 10 periods and then stays: each
+  // period's mean is taken over its own samples only (the breathing
+  // oscillation of 0.004 cancels within each).
+  const Oscillating o =
+      oscillating(40, [](int) { return 0.0; }, [](int k) { return 0.005 * std::min(k, 10) / 10.0; });
+  Summary sum;
+  const std::string w = assess_periodic_window(o.scene, o.samples, o.periods, sum);
+  EXPECT_EQ(sum.at("window_stationary").first, 0.0);
+  // The last half at +0.005, the first tenth (periods 0-3: 0, 0.0005,
+  // 0.001, 0.0015) at +0.00075.
+  EXPECT_NEAR(sum.at("drift_phi").first, 0.00425, 4 * sum.at("drift_phi").second);
+  EXPECT_NE(w.find("phi drifts by"), std::string::npos) << w;
+}
+
+TEST(PeriodicWindow, FewPeriodsOrASteadyDriveAreNotTested) {
+  const Oscillating few = oscillating(19, [](int) { return 0.0; }, [](int) { return 0.0; });
+  Summary sum;
+  EXPECT_EQ(assess_periodic_window(few.scene, few.samples, few.periods, sum), "");
+  EXPECT_TRUE(sum.empty());
+  Oscillating steady = oscillating(40, [](int) { return 0.0; }, [](int) { return 0.0; });
+  steady.scene.drive.kind = DriveKind::steady;
+  EXPECT_EQ(assess_periodic_window(steady.scene, steady.samples, steady.periods, sum), "");
+  EXPECT_TRUE(sum.empty());
+  // Without a fluid J' is NaN: the other two are tested.
+  Oscillating dry = oscillating(40, [](int) { return 0.0; }, [](int) { return 0.0; });
+  for (auto& p : dry.periods) p.J_prime = std::nan("");
+  assess_periodic_window(dry.scene, dry.samples, dry.periods, sum);
+  EXPECT_FALSE(sum.count("drift_J_prime"));
+  EXPECT_TRUE(sum.count("drift_abs_eta_star"));
 }
 
 }  // namespace

@@ -740,11 +740,14 @@ TEST(SweepReader, QuickstartSweepReadsAndFitsItsTimeBudget) {
   const Scene base = read_scene_file(std::string(RHEO2D_SOURCE_DIR) + "/cases/quickstart.toml");
   const std::vector<double> I{0.02, 0.05, 0.1, 0.2};
   double total = 0, longest = 0;
+  EXPECT_TRUE(base.sampling.auto_start);
   for (std::size_t i = 0; i < 4; ++i) {
     Scene expect = base;
     expect.drive.inertial_number = I[i];
+    // The breathing I = 0.2 cell runs longer to hold a steady window.
+    if (i == 3) expect.sampling.total_strain = 30.0;
     EXPECT_EQ(s.points[i].scene, expect) << i;  // nothing else overridden
-    EXPECT_EQ(s.points[i].parameters.size(), 1u);
+    EXPECT_EQ(s.points[i].parameters.size(), i == 3 ? 2u : 1u);
     longest = std::max(longest, estimated_particle_steps(s.points[i].scene));
     total += s.replicas * estimated_particle_steps(s.points[i].scene);
   }
