@@ -31,6 +31,8 @@ HealthReport inspect_health(const ParticleStore& p, const Box& box, const PairLi
     std::ostringstream s;
     s << "a particle moved " << std::sqrt(vmax2) * dt << " <d> in one step (limit "
       << limits.max_step_displacement << ")";
+    if (limits.preparation_overlap_fix)  // no shear rate in the preparation
+      return fail(s.str(), std::string("velocities are blowing up: lower ") + limits.dt_key);
     return fail(s.str(), std::string("velocities are blowing up: lower ") + limits.dt_key + " or " + limits.rate_key);
   }
   if (walls.gap() < limits.min_gap) {

@@ -19,7 +19,8 @@ struct HealthLimits {
   const char* dt_key = "integration.dt_over_tc";
   const char* rate_key = "drive.inertial_number";
   // The fix an overlap calls for in the preparation, where there is no shear
-  // rate to lower (set per phase; nullptr: shearing, kn_over_P or the rate).
+  // rate to lower (set per phase; nullptr: shearing, kn_over_P or the rate);
+  // set, the hint for runaway velocities names the time step only.
   const char* preparation_overlap_fix = nullptr;
 };
 

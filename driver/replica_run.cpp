@@ -148,7 +148,8 @@ TransientEnd find_transient_end(const std::vector<Sample>& samples) {
   const SteadySeries all = steady_series(samples);
   TransientEnd out;
   if (all.strain.empty()) return out;
-  out.bound = all.strain[(all.strain.size() - 1) / 2];
+  // MSER-5's bound d = K/2 batches of 5, K = n / 5: its first sample.
+  out.bound = all.strain[std::min(all.strain.size() - 1, 5 * (all.strain.size() / 5 / 2))];
   out.strain = 0;
   out.found = true;
   for (const std::vector<double>* series : {&all.mu, &all.phi, &all.pressure}) {
@@ -228,13 +229,15 @@ std::string assess_periodic_window(const Scene& scene, const std::vector<Sample>
                                    std::map<std::string, std::pair<double, double>>& summary) {
   if (scene.drive.kind != DriveKind::oscillatory || periods.size() < kMinDriftPeriods) return "";
   const double T = make_shear_drive(scene).oscillation.period();
+  // |eta*| in the summary's unit (over eta_f with a fluid).
+  const double eta_unit = scene.fluid.kind == FluidKind::stokes ? scene.fluid.viscosity : 1.0;
   // Per period: |eta*|, J' (NaN without a fluid: then not tested) and the
   // mean phi of its samples (those at t in (t_start, t_start + T]).
   std::vector<double> at, abs_eta, j_prime, phi;
   std::size_t next = 0;
   for (const OscillatoryPeriod& p : periods) {
     at.push_back(p.accumulated_strain);
-    abs_eta.push_back(p.abs_eta);
+    abs_eta.push_back(p.abs_eta / eta_unit);
     j_prime.push_back(p.J_prime);
     const double lo = p.t_start + 1e-9 * T, hi = p.t_start + T * (1 + 1e-9);
     while (next < samples.size() && samples[next].time <= lo) ++next;
@@ -369,9 +372,11 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     prov.status = std::move(status);
     // start_strain = "auto": the window starts where the transient ends, or
     // at MSER's bound (half the run) if it found no end there.
+    double auto_cut = std::numeric_limits<double>::quiet_NaN();
     if (scene.sampling.auto_start && std::isnan(replica.sampling_start())) {
       const TransientEnd t = find_transient_end(result.samples);
-      if (std::isfinite(t.bound)) replica.start_window_at(t.found ? t.strain : t.bound);
+      auto_cut = t.found ? t.strain : t.bound;
+      if (std::isfinite(auto_cut)) replica.start_window_at(auto_cut);
     }
     result.profiles = replica.profiles();
     result.final_state = replica.state();
@@ -390,7 +395,12 @@ RunResult run_replica(const Scene& scene, const std::string& scene_toml, std::ui
     if (std::isnan(start)) {
       std::string why = "the strain " + std::to_string(replica.strain()) + " never passed start_strain = " +
                         std::to_string(scene.sampling.start_strain);
-      if (scene.sampling.auto_start) why = "the run ended before its first sample";
+      if (scene.sampling.auto_start)
+        why = result.samples.empty() || !std::isfinite(auto_cut)
+                  ? "the run ended before its first sheared sample"
+                  : "its " + std::to_string(result.samples.size()) + " samples end before a profile block starts at "
+                        "or after strain " + std::to_string(auto_cut) + ", where start_strain = \"auto\" starts "
+                        "the window (the blocks are a multiple of 5 samples): too short a run";
       if (scene.sampling.start_local_strain > 0 && replica.strain() >= scene.sampling.start_strain - 1e-12)
         why = "the local strain at the slowest-sheared bulk height reached " +
               std::to_string(replica.slowest_local_strain()) + ", not start_local_strain = " +

@@ -66,9 +66,9 @@ void summarise_drive(const Scene& scene, const std::vector<Sample>& samples,
 // (parallel/steady_state.hpp) on each of mu (linearised, as below), phi and
 // the bulk pressure over the sheared samples; the latest of the three cuts.
 // `found` is false, strain NaN, when one of them may outlast half the run
-// (MSER's bound): `bound` is the strain at half the sheared samples (NaN
-// with none). start_strain = "auto" starts the window at `strain`, else at
-// `bound`.
+// (MSER's bound): `bound` is the strain of the first sample MSER would keep
+// at that bound, half the sheared samples' batches (NaN with none).
+// start_strain = "auto" starts the window at `strain`, else at `bound`.
 struct TransientEnd {
   double strain = std::numeric_limits<double>::quiet_NaN();
   double bound = std::numeric_limits<double>::quiet_NaN();

@@ -335,7 +335,7 @@ def collect(path, f):
                          mu=get("mu"), dmu=get("mu_stderr"), phi=get("phi"), dphi=get("phi_stderr"),
                          pressure=get("pressure"), wall_pressure=get("wall_pressure"),
                          J_bulk=get("viscous_number"),
-                         start=float(scene_value(scene, "sampling.start_strain", float("nan"))),
+                         start=get("sampling_start_strain"),
                          gamma_phi=relaxation_strain(f, int(cols["point"][i]), "phi"),
                          phi_fit_from=fit_from_strain(f, int(cols["point"][i]), "phi")))
     if not rows:

@@ -135,7 +135,8 @@ def sampling_start_strain(run):
     if "sampling_start_strain" in run.summary:
         return run.summary["sampling_start_strain"][0]
     value = run.scene.get("sampling", {}).get("start_strain")
-    return float(value) if value is not None else None
+    # "auto": the run chose its start; without the summary's entry it had none.
+    return float(value) if isinstance(value, (int, float)) else None
 
 
 def _mark_sampling(ax, run):

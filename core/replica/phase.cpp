@@ -27,8 +27,12 @@ void Replica::Impl::enter(Phase next) {
       // Swelling is at fixed volume, to cell.insertion_packing: above the
       // particles' jamming fraction it over-compresses them (frictional
       // alpha = 10 ellipses fail at the default 0.8 and at 0.5, run at 0.3).
+      // A Lees-Edwards box swells and settles at its fixed packing fraction.
       health.preparation_overlap_fix =
-          next == Phase::swelling
+          lees_edwards
+              ? "the particles swell and settle in the fixed box at cell.packing_fraction, which over-compresses "
+                "them if it is above their jamming fraction: lower cell.packing_fraction"
+          : next == Phase::swelling
               ? "the particles swell at fixed volume to cell.insertion_packing, which over-compresses them if "
                 "it is above their jamming fraction (frictional elongated ellipses jam far below 0.8): lower "
                 "cell.insertion_packing, or raise contact.kn_over_P"

@@ -1,6 +1,7 @@
 // Stepping: the forces of a configuration and the two integrators'
 // sequencing of a step (walls, clock, particles, forces).
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <string>
 #include <variant>
@@ -254,11 +255,15 @@ void Replica::Impl::check_health() const {
 ReplicaFailure Replica::Impl::failure(const std::string& cause, const std::string& hint) const {
   const TimeStep& ts = preparing() ? preparation_step : time_step;
   if (!(dt > ts.limit)) return ReplicaFailure(cause, hint, clock.step);
+  // The largest fraction to 4 significant digits rounded down, so that the
+  // value suggested is one the scene validator accepts.
+  const double fraction = ts.limit / ts.unit;
+  const double scale = std::pow(10.0, std::floor(std::log10(fraction)) - 3);
   std::ostringstream why;
   why.precision(4);
   why << "the time step dt = " << dt << " is " << dt / ts.limit << " times " << ts.limit_reason << " " << ts.limit
       << " (" << ts.unit_name << " = " << ts.unit << "), the likely cause: lower " << health.dt_key << " to at most "
-      << ts.limit / ts.unit;
+      << std::floor(fraction / scale) * scale;
   return ReplicaFailure(cause, why.str(), clock.step);
 }
 

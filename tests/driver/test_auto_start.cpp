@@ -71,10 +71,16 @@ TEST(AutoStart, TheWindowStartsAtTheFirstBlockAfterTheTransient) {
   EXPECT_EQ(r.summary.at("samples").first, static_cast<double>(in_window));
 }
 
-TEST(AutoStart, ItsWindowIsTheOneOfThatNumericStart) {
-  const RunResult automatic = run_replica(read_scene_string(kScene), kScene, 11);
+// Runs `text` (a scene with start_strain = "auto") and the same scene with
+// the numeric start the first chose: the same window.
+void expect_the_window_of_its_numeric_start(const std::string& text, std::uint64_t seed) {
+  const Scene scene = read_scene_string(text);
+  const RunResult automatic = run_replica(scene, text, seed);
   const double start = automatic.summary.at("sampling_start_strain").first;
-  const RunResult fixed = run_replica(with_start(start), kScene, 11);
+  Scene numeric = scene;
+  numeric.sampling.auto_start = false;
+  numeric.sampling.start_strain = start;
+  const RunResult fixed = run_replica(numeric, text, seed);
   ASSERT_EQ(fixed.summary.at("sampling_start_strain").first, start);
   // The same trajectory (the start changes no dynamics) ...
   ASSERT_EQ(automatic.samples.size(), fixed.samples.size());
@@ -85,21 +91,32 @@ TEST(AutoStart, ItsWindowIsTheOneOfThatNumericStart) {
     EXPECT_EQ(automatic.summary.at(name).second, fixed.summary.at(name).second) << name;
   }
   // ... and the same profiles, summed blockwise instead of sample by sample
-  // (rounding only: relative 1e-12 of each field's scale).
+  // (rounding only: relative 1e-12 of each field's scale), with the
+  // orientation pdf of ellipses and the mean gap.
   const Profiles& a = automatic.profiles;
   const Profiles& f = fixed.profiles;
   ASSERT_EQ(a.n_samples, f.n_samples);
-  ASSERT_EQ(a.phi.size(), f.phi.size());
-  for (const auto& field : Profiles::fields()) {
-    const auto& va = a.*field.field;
-    const auto& vf = f.*field.field;
-    ASSERT_EQ(va.size(), vf.size()) << field.name;
+  ASSERT_GT(a.n_samples, 20);
+  auto expect_close = [](const std::vector<double>& va, const std::vector<double>& vf, const std::string& what) {
+    ASSERT_EQ(va.size(), vf.size()) << what;
     double scale = 0;
     for (double v : vf) scale = std::max(scale, std::abs(v));
     for (std::size_t k = 0; k < va.size(); ++k)
-      EXPECT_NEAR(va[k], vf[k], 1e-12 * std::max(scale, 1e-300)) << field.name << "[" << k << "]";
-  }
+      EXPECT_NEAR(va[k], vf[k], 1e-12 * std::max(scale, 1e-300)) << what << "[" << k << "]";
+  };
+  for (const auto& field : Profiles::fields()) expect_close(a.*field.field, f.*field.field, field.name);
+  expect_close(a.orientation_pdf, f.orientation_pdf, "orientation_pdf");
+  EXPECT_EQ(a.orientation_pdf.empty(), scene.sizes.shape == ParticleShape::disc);
   EXPECT_NEAR(a.mean_gap, f.mean_gap, 1e-12 * f.mean_gap);
+}
+
+TEST(AutoStart, ItsWindowIsTheOneOfThatNumericStart) { expect_the_window_of_its_numeric_start(kScene, 11); }
+
+TEST(AutoStart, ItsWindowIsTheOneOfThatNumericStartForEllipses) {
+  std::string text = kScene;
+  text.replace(text.find("total_strain = 6.0"), 18, "total_strain = 2.0");
+  text += "[sizes]\nshape = \"ellipse\"\naspect_ratio = 2.0\n";
+  expect_the_window_of_its_numeric_start(text, 13);
 }
 
 TEST(AutoStart, TheReplicaChoosesItsWindowOnce) {
@@ -158,7 +175,7 @@ TEST(AutoStart, ATransientPastHalfTheRunIsFlaggedNotAveraged) {
   const TransientEnd t = find_transient_end(samples);
   EXPECT_FALSE(t.found);
   EXPECT_TRUE(std::isnan(t.strain));
-  EXPECT_NEAR(t.bound, 5.0, 1e-9);  // sample 250 of 500
+  EXPECT_NEAR(t.bound, 5.02, 1e-9);  // MSER's bound, 50 of 100 batches: the first sample kept is index 250
   Scene scene = read_scene_string(kScene);
   Summary sum;
   const std::string w = assess_steady_window(scene, samples, t.bound, sum);

@@ -652,7 +652,7 @@ TEST(SceneReader, QuickstartCaseReads) {
   EXPECT_EQ(s.drive.inertial_number, 0.1);
   EXPECT_EQ(s.integration.dt_over_tc, 0.02);
   EXPECT_EQ(s.sampling.total_strain, 8.0);
-  EXPECT_EQ(s.sampling.start_strain, 3.0);
+  EXPECT_TRUE(s.sampling.auto_start);  // start_strain = "auto"
 }
 
 TEST(SceneReader, ReferenceDocumentsEveryKey) {

@@ -185,6 +185,24 @@ TEST(PeriodicWindow, ACompactingPackingIsFlaggedByItsPeriodMeans) {
   EXPECT_NE(w.find("phi drifts by"), std::string::npos) << w;
 }
 
+// Each period's phi is its own constant, 0.8 + 0.001 k, without noise: the
+// drift is exactly the last half's mean (k = 20..39: 0.0295) less the first
+// tenth's (k = 0..3: 0.0015) only if every sample is counted in its own
+// period. |eta*| is reported over eta_f with a fluid: eta_f = 2 halves it.
+TEST(PeriodicWindow, PeriodMeansTakeEachPeriodsOwnSamples) {
+  Oscillating o = oscillating(40, [](int k) { return 0.5 * k; }, [](int k) { return 0.001 * k; });
+  for (std::size_t i = 0; i < o.samples.size(); ++i) o.samples[i].phi = 0.8 + 0.001 * static_cast<double>(i / 40);
+  o.scene.fluid.kind = FluidKind::stokes;
+  o.scene.fluid.viscosity = 2.0;
+  Summary sum;
+  assess_periodic_window(o.scene, o.samples, o.periods, sum);
+  EXPECT_NEAR(sum.at("drift_phi").first, 0.028, 1e-12);
+  // |eta*| = (10 + k/2)(1 + noise): the drift of k/2 is 14 in stress-time,
+  // 7 in units of eta_f = 2.
+  EXPECT_NEAR(sum.at("drift_abs_eta_star").first, 7.0, 4 * sum.at("drift_abs_eta_star").second);
+  EXPECT_LT(sum.at("drift_abs_eta_star").first, 10.0);
+}
+
 TEST(PeriodicWindow, FewPeriodsOrASteadyDriveAreNotTested) {
   const Oscillating few = oscillating(19, [](int) { return 0.0; }, [](int) { return 0.0; });
   Summary sum;

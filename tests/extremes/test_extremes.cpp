@@ -5,10 +5,11 @@
 // sheared without a health failure, every sample finite, the kinetic energy
 // bounded by that of the imposed flow, and overlaps below kMaxOverlap of
 // the smaller diameter (minor axis for ellipses) in the final state (a
-// Lees-Edwards box above jamming: below the health check's limit). A time
-// step past the stability limit, which the validator refuses, is caught at
-// run time by the health checks with a diagnosis naming the key, as is a
-// preparation that over-compresses its particles.
+// Lees-Edwards box above jamming: below kMaxOverlapCompressed). A time step
+// past the stability limit, which the validator refuses, makes the run fail
+// (a health check, or a preparation that cannot settle) with a diagnosis
+// naming the dt key, as does a preparation that over-compresses its
+// particles name the key that caused it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -32,11 +33,14 @@
 namespace rheo2d {
 namespace {
 
-// The documented bound on overlaps (docs/testing.md): a tenth of the smaller
-// diameter. The mean overlap is ~P/k_n (1 % at the softest k_n/P = 100); the
+// The documented bound on overlaps (docs/validation.md, "The extremes"): a
+// tenth of the smaller diameter. The mean overlap is ~P/k_n (1 % at the softest k_n/P = 100); the
 // largest forces of a packing are several times the mean, and collisions at
 // I = 1 add v sqrt(m / k_n). The health check fails a run at 20 %.
 constexpr double kMaxOverlap = 0.1;
+// A Lees-Edwards box above jamming: its compression sets the overlaps (16 %
+// measured at the range's end, phi = 0.9), under the health check's 20 %.
+constexpr double kMaxOverlapCompressed = 0.18;
 
 // A small walled cell of the standard bidisperse frictional discs at I = 0.1.
 Scene dry_cell() {
@@ -210,6 +214,9 @@ TEST(Extremes, Restitution) {
     // e = 0.01 needs a damping ratio ~5, whose dashpot lowers the step limit
     // below the default dt: refused as it stands, stable at 0.9 of its limit.
     const TimeStep ts = choose_time_step(s, smallest_diameter(s.sizes));
+    if (e < 0.05) {
+      ASSERT_GT(ts.requested, ts.limit) << "the default dt is past e = 0.01's limit";
+    }
     if (ts.requested > ts.limit) {
       expect_refused("restitution 0.01 at the default dt", s, "integration.dt_over_tc",
                      "past the velocity-Verlet stability limit");
@@ -294,11 +301,10 @@ TEST(Extremes, LeesEdwardsAboveJamming) {
   // they stay below the health check's 20 % (16 % measured at 0.9).
   Scene s = dry_cell();
   s.cell.boundary = Boundary::lees_edwards;
-  s.cell.packing_fraction = 0.88;
   s.cell.width = 12.0;
   for (double phi : {0.86, 0.88, 0.9}) {
     s.cell.packing_fraction = phi;
-    expect_stable(("lees_edwards phi " + std::to_string(phi)).c_str(), s, 0.5, HealthLimits{}.max_overlap_fraction);
+    expect_stable(("lees_edwards phi " + std::to_string(phi)).c_str(), s, 0.5, kMaxOverlapCompressed);
   }
 }
 
@@ -321,6 +327,32 @@ TEST(Extremes, ATimeStepPastTheLimitIsDiagnosedAtRunTime) {
     EXPECT_NE(f.hint().find("the time step dt = "), std::string::npos) << f.what();
     EXPECT_NE(f.hint().find("is 3 times the velocity-Verlet stability limit"), std::string::npos) << f.what();
     EXPECT_NE(f.hint().find("lower integration.dt_over_tc to at most"), std::string::npos) << f.what();
+  }
+}
+
+// The overdamped step (forward Euler) past its limit: the shearing phase
+// fails, its diagnosis naming dt_over_tv (the preparation, inertial at its
+// own valid step, passes). The limit is a Gershgorin bound: at 3 and 5
+// times it this packing still runs; at 10 times it a particle jumps past
+// the health check's step displacement. (At 20 and 40 times it contacts open
+// within every step, the particles hop and no health check sees it: only the
+// validator's refusal guards those.)
+TEST(Extremes, AnOverdampedStepPastTheLimitIsDiagnosedAtRunTime) {
+  const double kFactor = 10.0;
+  Scene s = suspension_cell();
+  const TimeStep ts = choose_time_step(s, smallest_diameter(s.sizes));
+  s.integration.dt_over_tv = kFactor * ts.limit / ts.unit;
+  EXPECT_EQ(attempt(s, 0.1).refused_key, "integration.dt_over_tv");
+  try {
+    Replica r(s, 5);
+    r.prepare();
+    r.shear_to(0.5);
+    ADD_FAILURE() << "ten times the overdamped limit ran to the end";
+  } catch (const ReplicaFailure& f) {
+    std::printf("[extremes] overdamped dt = 10 x limit: %s\n", f.what());
+    EXPECT_NE(f.hint().find("is 10 times the overdamped (forward-Euler) stability limit"), std::string::npos)
+        << f.what();
+    EXPECT_NE(f.hint().find("lower integration.dt_over_tv to at most"), std::string::npos) << f.what();
   }
 }
 
