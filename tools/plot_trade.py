@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The speed/accuracy trade of one approximation, from a sweep over it: each
-point's error in mu, phi and Z against the sweep's most accurate point, and
-its cost, as a Pareto plot per observable.
+point's error in mu, phi, Z and Z_nr against the sweep's most accurate point, and
+its cost, as a Pareto plot per observable (Z_nr: contacts per non-rattler).
 
     /usr/bin/python3 tools/plot_trade.py SWEEP.h5 -o trade.png [--reference min|max|VALUE] [--target 0.01]
 
@@ -10,11 +10,14 @@ smallest value for a time step (integration.dt_over_*), its largest for a
 stiffness (contact.kn_over_P), else --reference. The error of a point is
 X - X_ref relative to X_ref, with the two points' ensemble standard errors
 combined; an error within two of them is not resolved by the sweep. Cost is
-the shearing's wall time (the replicas' provenance shear_wall_time_s, one core
-each) per unit of sampled strain, and the wall time a point needs to bring
-the standard error of its mu to --target (relative) by sampling longer:
-its measured time scaled by (stderr / (target mu))^2. A table of the same
-numbers goes to stdout.
+counted in particle-steps per unit strain (the replicas' provenance
+shear_particle_steps over their total strain: exact, whatever else the
+machine ran), and priced in core-seconds at each point's measured rate
+(shear_particle_steps / shear_wall_time_s, one core per replica: noisy on a
+shared machine); the core-seconds a point needs to bring the standard error
+of its mu to --target (relative) by sampling longer are its sampled windows'
+particle-steps scaled by (stderr / (target mu))^2 at that rate. A table of
+the same numbers goes to stdout.
 """
 import argparse
 import sys
@@ -30,7 +33,7 @@ sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from plot_run import NotARunFile, _text  # noqa: E402
 from plot_sweep import load_sweep  # noqa: E402
 
-OBSERVABLES = (("mu", r"$\mu$"), ("phi", r"$\phi$"), ("z", "Z"))
+OBSERVABLES = (("mu", r"$\mu$"), ("phi", r"$\phi$"), ("z", "Z"), ("z_nonrattler", r"Z$_{nr}$"))
 NON_PARAMETERS = ("index", "replicas_ok", "replicas_failed")
 
 
@@ -44,7 +47,7 @@ def read_points(f):
     rows = []
     for i, value in enumerate(table[key][()]):
         point = f[f"points/p{i:04d}"]
-        wall = steps = 0.0
+        wall = steps = strain = 0.0
         replicas = 0
         for name in point["replicas"]:
             prov = point[f"replicas/{name}/provenance"].attrs
@@ -53,14 +56,15 @@ def read_points(f):
             wall += float(prov["shear_wall_time_s"])
             steps += float(prov["shear_particle_steps"])
             replicas += 1
-        row = {"value": float(value), "replicas": replicas, "wall": wall,
+        row = {"value": float(value), "replicas": replicas, "wall": wall, "steps": steps,
                "rate": steps / wall if wall > 0 else np.nan}
         for name, _ in OBSERVABLES:
             row[name] = float(table[name][i])
             row[name + "_err"] = float(table[name + "_stderr"][i])
         start = float(table["sampling_start_strain"][i])
-        total = float(table["sampling.total_strain"][i]) if "sampling.total_strain" in table else None
-        row["window"] = (total if total is not None else _total_strain(point)) - start
+        row["total"] = float(table["sampling.total_strain"][i]) if "sampling.total_strain" in table \
+            else _total_strain(point)
+        row["window"] = row["total"] - start
         rows.append(row)
     return key, rows
 
@@ -112,25 +116,25 @@ def main(argv=None):
     ref = reference_index(key, rows, args.reference)
     r0 = rows[ref]
     for r in rows:
-        r["cost_per_strain"] = r["wall"] / (r["replicas"] * r["window"]) if r["replicas"] else np.nan
+        r["steps_per_strain"] = r["steps"] / (r["replicas"] * r["total"]) if r["replicas"] else np.nan
         se = r["mu_err"] / (args.target * abs(r["mu"])) if r["mu"] else np.nan
-        r["time_to_target"] = r["wall"] * se * se
+        r["time_to_target"] = r["steps_per_strain"] * r["replicas"] * r["window"] * se * se / r["rate"]
         for name, _ in OBSERVABLES:
             r[name + "_rel"] = (r[name] - r0[name]) / r0[name]
             r[name + "_rel_err"] = np.hypot(r[name + "_err"], r0[name + "_err"]) / abs(r0[name]) if r is not r0 \
                 else r0[name + "_err"] / abs(r0[name])
 
     print(f"{key}: reference {r0['value']:g}; errors relative to it (+- combined standard error)")
-    print(f"{'value':>10} {'reps':>4} {'Mp-steps/s':>10} {'s/strain':>9} {'s to 1e-2':>10}  " +
+    print(f"{'value':>10} {'reps':>4} {'Mp-steps/s':>10} {'p-steps/strain':>14} {'core-s to target':>16}  " +
           "  ".join(f"{n + ' rel. error':>22}" for n, _ in OBSERVABLES))
     for r in rows:
         cells = "  ".join(f"{r[n + '_rel']:+10.4f} +- {r[n + '_rel_err']:.4f}" for n, _ in OBSERVABLES)
-        print(f"{r['value']:>10g} {r['replicas']:>4d} {r['rate'] / 1e6:>10.2f} {r['cost_per_strain']:>9.3g} "
-              f"{r['time_to_target']:>10.3g}  {cells}")
+        print(f"{r['value']:>10g} {r['replicas']:>4d} {r['rate'] / 1e6:>10.2f} {r['steps_per_strain']:>14.3g} "
+              f"{r['time_to_target']:>16.3g}  {cells}")
 
-    fig = Figure(figsize=(13, 3.8), layout="constrained")
-    axes = fig.subplots(1, 4)
-    cost = np.array([r["cost_per_strain"] for r in rows])
+    fig = Figure(figsize=(16, 3.8), layout="constrained")
+    axes = fig.subplots(1, len(OBSERVABLES) + 1)
+    cost = np.array([r["steps_per_strain"] for r in rows])
     for ax, (name, label) in zip(axes, OBSERVABLES):
         err = np.array([abs(r[name + "_rel"]) for r in rows])
         sig = np.array([r[name + "_rel_err"] for r in rows])
@@ -144,12 +148,12 @@ def main(argv=None):
         ax.axvline(cost[ref], color="C3", ls=":", lw=1)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("core-seconds per unit strain")
-        ax.set_ylabel(f"|{label} - {label}$_{{ref}}$| / {label}$_{{ref}}$")
+        ax.set_xlabel("particle-steps per unit strain")
+        ax.set_ylabel(f"|{label} - {label}(ref)| / {label}(ref)")
         ax.set_title(f"{label}: reference {key.split('.')[-1]} = {r0['value']:g} (dotted)", fontsize=9)
-    ax = axes[3]
+    ax = axes[-1]
     values = np.array([r["value"] for r in rows])
-    ax.loglog(values, cost, "o-", label="core-s per unit strain")
+    ax.loglog(values, cost / np.array([r["rate"] for r in rows]), "o-", label="core-s per unit strain")
     ax.loglog(values, [r["time_to_target"] for r in rows], "s--", label=f"core-s to stderr(mu) = {args.target:g} mu")
     ax.set_xlabel(key)
     ax.set_ylabel("cost")
