@@ -46,6 +46,9 @@ enum class TangentialLaw { coulomb_spring, none };
 // lees_edwards: periodic in y with sheared images, no walls, the packing
 // fraction fixed (bulk rheology; pressure is then measured, not imposed).
 enum class Boundary { walls, lees_edwards };
+// integration.accuracy: the time steps a scene file gets when it does not
+// set them (time_step.hpp accuracy_time_steps; docs/trade-off.md).
+enum class Accuracy { fast, standard, precise };
 
 struct SizeSpec {
   // Ellipses: semi-axes a = (d/2) sqrt(alpha), b = (d/2) / sqrt(alpha), d the
@@ -165,6 +168,7 @@ struct RestoringSpec {
 };
 
 struct IntegrationSpec {
+  Accuracy accuracy = Accuracy::standard;  // what the scene reader fills dt_over_tc/tv from
   double dt_over_tc = 0.02;    // inertial: dt / t_c of the lightest (small-small) pair
   double dt_over_tv = 0.05;    // overdamped: dt / t_v, t_v = K_F / k_n the spring-drag relaxation time
   double skin = 0.3;           // Verlet skin in <d>

@@ -107,6 +107,23 @@ TimeStep choose_time_step(const Scene& s, double d_small) {
   return ts;
 }
 
+AccuracySteps accuracy_time_steps(const Scene& s, double d_small) {
+  switch (s.integration.accuracy) {
+    case Accuracy::standard:
+      return {IntegrationSpec{}.dt_over_tc, IntegrationSpec{}.dt_over_tv};
+    case Accuracy::precise:
+      return {0.005, 0.01};
+    case Accuracy::fast:
+      break;
+  }
+  constexpr double kFastFraction = 0.85;
+  const TimeStep shear = choose_time_step(s, d_small), prep = preparation_time_step(s, d_small);
+  const bool overdamped = s.dynamics.kind == DynamicsKind::overdamped;
+  // An inertial scene's dt_over_tc serves both phases: the smaller limit.
+  const double tc_limit = overdamped ? prep.limit / prep.unit : std::min(shear.limit / shear.unit, prep.limit / prep.unit);
+  return {kFastFraction * tc_limit, overdamped ? kFastFraction * shear.limit / shear.unit : IntegrationSpec{}.dt_over_tv};
+}
+
 TimeStep preparation_time_step(const Scene& scene, double d_small) {
   Scene dry = scene;
   dry.dynamics.kind = DynamicsKind::inertial;

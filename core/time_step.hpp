@@ -41,4 +41,15 @@ TimeStep choose_time_step(const Scene& scene, double d_small);
 // choose_time_step of the scene made inertial, dry and steady.
 TimeStep preparation_time_step(const Scene& scene, double d_small);
 
+// The time-step fractions integration.accuracy stands for (the scene reader
+// uses them for a dt_over_tc or dt_over_tv the file leaves out), chosen from
+// the measured trade (docs/trade-off.md): standard 0.02 t_c and 0.05 t_v
+// (the defaults); precise 0.005 t_c and 0.01 t_v; fast 0.85 of the scene's
+// stability limits, of the shearing step and (dt_over_tc of an overdamped
+// scene) of its inertial preparation.
+struct AccuracySteps {
+  double dt_over_tc, dt_over_tv;
+};
+AccuracySteps accuracy_time_steps(const Scene& scene, double d_small);
+
 }  // namespace rheo2d

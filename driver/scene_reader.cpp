@@ -165,6 +165,8 @@ constexpr EnumName<EllipseDragPrefactor> ellipse_prefactors[] = {
     {"source", EllipseDragPrefactor::source}, {"disc", EllipseDragPrefactor::disc}};
 constexpr EnumName<DriveKind> drive_kinds[] = {
     {"steady", DriveKind::steady}, {"oscillatory", DriveKind::oscillatory}};
+constexpr EnumName<Accuracy> accuracies[] = {
+    {"fast", Accuracy::fast}, {"default", Accuracy::standard}, {"precise", Accuracy::precise}};
 constexpr EnumName<RateControl> rate_controls[] = {
     {"inertial_number", RateControl::inertial_number}, {"viscous_number", RateControl::viscous_number}};
 
@@ -285,6 +287,9 @@ void visit_scene(S& s, V& v) {
   v.end_table();
 
   v.table("integration", "Velocity-Verlet time stepping and neighbour lists");
+  v.choice("accuracy", s.integration.accuracy, accuracies,
+           "the time steps dt_over_tc and dt_over_tv take when the file leaves them out: default (0.02, 0.05), "
+           "precise (0.005, 0.01) or fast (0.85 of the stability limits); docs/trade-off.md");
   v.field("dt_over_tc", s.integration.dt_over_tc, above(0),
           "inertial: dt / t_c of the lightest (small-small) pair; at most the stability limit");
   v.field("dt_over_tv", s.integration.dt_over_tv, above(0),
@@ -537,6 +542,15 @@ class SceneReader {
         error(position(k.source()), name, std::move(msg));
       }
     }
+  }
+
+  // integration.accuracy fills the time steps the file does not set (a set
+  // one wins); before the checks, which then see the steps the scene runs.
+  void apply_accuracy(Scene& s) const {
+    if (!ok({"integration", "sizes", "contact", "cell", "dynamics", "fluid", "drive"})) return;
+    const AccuracySteps steps = accuracy_time_steps(s, smallest_diameter(s.sizes));
+    if (!where_.contains("integration.dt_over_tc")) s.integration.dt_over_tc = steps.dt_over_tc;
+    if (!where_.contains("integration.dt_over_tv")) s.integration.dt_over_tv = steps.dt_over_tv;
   }
 
   // Combinations that are each in range but cannot run together. Each error
@@ -946,6 +960,7 @@ Scene read_scene_string(std::string_view text, const std::string& source_name) {
   SceneReader reader(root, source_name);
   visit_scene(scene, reader);
   reader.report_unknown_keys();
+  reader.apply_accuracy(scene);
   reader.check_combinations(scene);
   auto errors = reader.take_errors();
   if (!errors.empty()) throw SceneValidationError(std::move(errors));
@@ -986,6 +1001,7 @@ SceneCheck check_scene_table(const toml::table& root, const std::string& source_
   visit_scene(out.scene, reader);
   reader.report_unknown_keys();
   out.errors = reader.take_errors();
+  reader.apply_accuracy(out.scene);
   reader.check_combinations(out.scene);
   out.combination_errors = reader.take_errors();
   return out;

@@ -13,7 +13,9 @@
 
 #include "contact/contact_law.hpp"
 #include "replica.hpp"
+#include "size_distribution.hpp"
 #include "stability.hpp"
+#include "time_step.hpp"
 
 namespace rheo2d {
 namespace {
@@ -708,6 +710,51 @@ TEST(SceneReader, LocalStrainStartIsReadAndRefusedWithoutASteadyDriveBetweenWall
   EXPECT_EQ(e.key, "sampling.start_local_strain");
   EXPECT_TRUE(contains(e.message, "at least 3 profile bins")) << e.message;
   EXPECT_NO_THROW(read_scene_string("[sampling]\nbin_width = 15.0\n"));
+}
+
+}  // namespace
+}  // namespace rheo2d
+
+namespace rheo2d {
+namespace {
+
+// integration.accuracy fills the time steps a file leaves out: "default" the
+// defaults, "precise" 0.005 t_c / 0.01 t_v, "fast" 0.85 of the scene's
+// stability limits (the validator's, so it is accepted); a step the file
+// sets wins; the resolved scene reads back the same.
+TEST(SceneReader, AccuracyFillsTheTimeStepsTheFileLeavesOut) {
+  const std::string base = "[contact]\nrestitution = 0.1\n";
+  const Scene standard = read_scene_string(base);
+  EXPECT_EQ(standard.integration.dt_over_tc, 0.02);
+  EXPECT_EQ(standard.integration.dt_over_tv, 0.05);
+  const Scene precise = read_scene_string(base + "[integration]\naccuracy = \"precise\"\n");
+  EXPECT_EQ(precise.integration.dt_over_tc, 0.005);
+  EXPECT_EQ(precise.integration.dt_over_tv, 0.01);
+  const Scene fast = read_scene_string(base + "[integration]\naccuracy = \"fast\"\n");
+  const TimeStep ts = choose_time_step(fast, smallest_diameter(fast.sizes));
+  EXPECT_NEAR(fast.integration.dt_over_tc, 0.85 * ts.limit / ts.unit, 1e-15);
+  EXPECT_GT(fast.integration.dt_over_tc, 0.04);  // 0.85 x 0.0579 for e = 0.1, k_t = k_n / 2
+  EXPECT_EQ(read_scene_string(scene_to_toml(fast)), fast);
+  // A step the file sets wins.
+  const Scene mixed = read_scene_string(base + "[integration]\naccuracy = \"fast\"\ndt_over_tc = 0.01\n");
+  EXPECT_EQ(mixed.integration.dt_over_tc, 0.01);
+  // Overdamped: dt_over_tv from the forward-Euler limit, dt_over_tc from the
+  // inertial preparation's.
+  const std::string wet = "[contact]\nrestitution = 1.0\nkn_over_P = 1e3\n[dynamics]\nkind = \"overdamped\"\n"
+                          "[fluid]\nkind = \"stokes\"\n[drive]\ncontrol = \"viscous_number\"\n"
+                          "[integration]\naccuracy = \"fast\"\n";
+  const Scene od = read_scene_string(wet);
+  const TimeStep tv = choose_time_step(od, smallest_diameter(od.sizes));
+  const TimeStep prep = preparation_time_step(od, smallest_diameter(od.sizes));
+  EXPECT_NEAR(od.integration.dt_over_tv, 0.85 * tv.limit / tv.unit, 1e-15);
+  EXPECT_NEAR(od.integration.dt_over_tc, 0.85 * prep.limit / prep.unit, 1e-15);
+  // A misspelt level is refused with the choices.
+  try {
+    read_scene_string(base + "[integration]\naccuracy = \"fsat\"\n", "s.toml");
+    ADD_FAILURE() << "accuracy = \"fsat\" was accepted";
+  } catch (const SceneValidationError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean \"fast\""), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
