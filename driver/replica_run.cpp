@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <optional>
+#include <span>
 #include <cmath>
 #include <limits>
 #include <ctime>
@@ -142,6 +143,31 @@ SteadySeries steady_series(const std::vector<Sample>& samples, double from = 0) 
   }
   return out;
 }
+
+// The drift test on each named series over `x`: drift_<name> in the summary
+// for each tested, and "name drifts by d +- e" for each that drifts.
+struct DriftVerdicts {
+  bool tested = false, stationary = true;
+  std::string drifting;
+};
+DriftVerdicts test_for_drifts(std::span<const std::pair<const char*, const std::vector<double>*>> series,
+                              const std::vector<double>& x, std::size_t min_samples,
+                              std::map<std::string, std::pair<double, double>>& summary) {
+  DriftVerdicts out;
+  for (const auto& [name, y] : series) {
+    const DriftTest d = drift_test(x, *y, min_samples);
+    if (!d.tested) continue;
+    out.tested = true;
+    summary[std::string("drift_") + name] = {d.drift, d.drift_error};
+    if (d.stationary) continue;
+    out.stationary = false;
+    char b[160];
+    std::snprintf(b, sizeof b, "%s%s drifts by %.3g +- %.2g", out.drifting.empty() ? "" : ", ", name, d.drift,
+                  d.drift_error);
+    out.drifting += b;
+  }
+  return out;
+}
 }  // namespace
 
 TransientEnd find_transient_end(const std::vector<Sample>& samples) {
@@ -180,20 +206,7 @@ std::string assess_steady_window(const Scene& scene, const std::vector<Sample>& 
   const SteadySeries window = steady_series(samples, start_strain);
   const std::pair<const char*, const std::vector<double>*> obs[] = {
       {"mu", &window.mu}, {"phi", &window.phi}, {"pressure", &window.pressure}};
-  std::string drifting;
-  bool tested = false, stationary = true;
-  for (const auto& [name, series] : obs) {
-    const DriftTest d = drift_test(window.strain, *series);
-    if (!d.tested) continue;
-    tested = true;
-    summary[std::string("drift_") + name] = {d.drift, d.drift_error};
-    if (d.stationary) continue;
-    stationary = false;
-    char b[160];
-    std::snprintf(b, sizeof b, "%s%s drifts by %.3g +- %.2g", drifting.empty() ? "" : ", ", name, d.drift,
-                  d.drift_error);
-    drifting += b;
-  }
+  auto [tested, stationary, drifting] = test_for_drifts(obs, window.strain, DriftTest::min_samples, summary);
   // An automatic start at MSER's bound (the run's second half): MSER reaches
   // it on a transient longer than half the run, which then drifts through
   // the window, and also on steady series with slow fluctuations (it cuts
@@ -252,20 +265,7 @@ std::string assess_periodic_window(const Scene& scene, const std::vector<Sample>
   }
   const std::pair<const char*, const std::vector<double>*> obs[] = {
       {"abs_eta_star", &abs_eta}, {"phi", &phi}, {"J_prime", &j_prime}};
-  std::string drifting;
-  bool tested = false, stationary = true;
-  for (const auto& [name, series] : obs) {
-    const DriftTest d = drift_test(at, *series, kMinDriftPeriods);
-    if (!d.tested) continue;
-    tested = true;
-    summary[std::string("drift_") + name] = {d.drift, d.drift_error};
-    if (d.stationary) continue;
-    stationary = false;
-    char b[160];
-    std::snprintf(b, sizeof b, "%s%s drifts by %.3g +- %.2g", drifting.empty() ? "" : ", ", name, d.drift,
-                  d.drift_error);
-    drifting += b;
-  }
+  const auto [tested, stationary, drifting] = test_for_drifts(obs, at, kMinDriftPeriods, summary);
   if (!tested) return "";
   summary["window_stationary"] = {stationary ? 1.0 : 0.0, 0.0};
   if (stationary) return "";

@@ -311,23 +311,30 @@ TEST(Extremes, LeesEdwardsAboveJamming) {
 // Past the limit the validator refuses the scene; the kernel does not
 // validate, so run the same scene directly: its health check must stop it
 // with a diagnosis that names the key to lower.
-TEST(Extremes, ATimeStepPastTheLimitIsDiagnosedAtRunTime) {
-  Scene s = dry_cell();
+// `scene` with its shearing step (`key`, dt_over_tc or dt_over_tv) at
+// `factor` times its limit: the validator refuses it on that key; run
+// directly, it fails with the hint that names the step "`factor` times
+// `reason`" and the value to lower it to.
+void expect_diagnosed_past_the_limit(Scene s, const std::string& key, int factor, const std::string& reason) {
   const TimeStep ts = choose_time_step(s, smallest_diameter(s.sizes));
-  s.integration.dt_over_tc = 3 * ts.limit / ts.unit;
-  const Outcome refused = attempt(s, 0.1);
-  EXPECT_EQ(refused.refused_key, "integration.dt_over_tc");
+  (key == "integration.dt_over_tc" ? s.integration.dt_over_tc : s.integration.dt_over_tv) =
+      factor * ts.limit / ts.unit;
+  EXPECT_EQ(attempt(s, 0.1).refused_key, key);
   try {
     Replica r(s, 5);
     r.prepare();
     r.shear_to(0.5);
-    ADD_FAILURE() << "three times the stability limit ran to the end";
+    ADD_FAILURE() << factor << " times the " << reason << " ran to the end";
   } catch (const ReplicaFailure& f) {
-    std::printf("[extremes] dt = 3 x limit: %s\n", f.what());
+    std::printf("[extremes] %s at %d x its limit: %s\n", key.c_str(), factor, f.what());
     EXPECT_NE(f.hint().find("the time step dt = "), std::string::npos) << f.what();
-    EXPECT_NE(f.hint().find("is 3 times the velocity-Verlet stability limit"), std::string::npos) << f.what();
-    EXPECT_NE(f.hint().find("lower integration.dt_over_tc to at most"), std::string::npos) << f.what();
+    EXPECT_NE(f.hint().find("is " + std::to_string(factor) + " times the " + reason), std::string::npos) << f.what();
+    EXPECT_NE(f.hint().find("lower " + key + " to at most"), std::string::npos) << f.what();
   }
+}
+
+TEST(Extremes, ATimeStepPastTheLimitIsDiagnosedAtRunTime) {
+  expect_diagnosed_past_the_limit(dry_cell(), "integration.dt_over_tc", 3, "velocity-Verlet stability limit");
 }
 
 // The overdamped step (forward Euler) past its limit: the shearing phase
@@ -338,22 +345,8 @@ TEST(Extremes, ATimeStepPastTheLimitIsDiagnosedAtRunTime) {
 // within every step, the particles hop and no health check sees it: only the
 // validator's refusal guards those.)
 TEST(Extremes, AnOverdampedStepPastTheLimitIsDiagnosedAtRunTime) {
-  const double kFactor = 10.0;
-  Scene s = suspension_cell();
-  const TimeStep ts = choose_time_step(s, smallest_diameter(s.sizes));
-  s.integration.dt_over_tv = kFactor * ts.limit / ts.unit;
-  EXPECT_EQ(attempt(s, 0.1).refused_key, "integration.dt_over_tv");
-  try {
-    Replica r(s, 5);
-    r.prepare();
-    r.shear_to(0.5);
-    ADD_FAILURE() << "ten times the overdamped limit ran to the end";
-  } catch (const ReplicaFailure& f) {
-    std::printf("[extremes] overdamped dt = 10 x limit: %s\n", f.what());
-    EXPECT_NE(f.hint().find("is 10 times the overdamped (forward-Euler) stability limit"), std::string::npos)
-        << f.what();
-    EXPECT_NE(f.hint().find("lower integration.dt_over_tv to at most"), std::string::npos) << f.what();
-  }
+  expect_diagnosed_past_the_limit(suspension_cell(), "integration.dt_over_tv", 10,
+                                  "overdamped (forward-Euler) stability limit");
 }
 
 }  // namespace
