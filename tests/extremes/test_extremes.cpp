@@ -257,16 +257,21 @@ TEST(Extremes, Stiffness) {
   expect_refused("kn_over_P 10", s, "contact.kn_over_P", "allowed: [100, 1e8]");
 }
 
+// A slow scene's run to `strain`: 50 samples, averaged over its second half.
+Scene sampled_to(Scene s, double strain) {
+  s.sampling.total_strain = strain;
+  s.sampling.start_strain = strain / 2;
+  s.sampling.every_strain = strain / 50;
+  return s;
+}
+
 TEST(Extremes, InertialNumber) {
   for (double i : {1e-4, 1.0}) {
     Scene s = dry_cell();
     s.drive.inertial_number = i;
     // Strain costs 1 / (I dt) steps: at 1e-4 a strain of 0.02 is 5.8e5 steps.
     const double strain = i < 1e-3 ? 0.02 : 0.5;
-    s.sampling.total_strain = strain;
-    s.sampling.start_strain = strain / 2;
-    s.sampling.every_strain = strain / 50;
-    expect_stable(("inertial_number " + std::to_string(i)).c_str(), s, strain);
+    expect_stable(("inertial_number " + std::to_string(i)).c_str(), sampled_to(s, strain), strain);
   }
   Scene s = dry_cell();
   s.drive.inertial_number = 2.0;
@@ -278,10 +283,7 @@ TEST(Extremes, ViscousNumber) {
     Scene s = suspension_cell();
     s.drive.viscous_number = j;
     const double strain = j < 1e-3 ? 0.01 : 0.5;
-    s.sampling.total_strain = strain;
-    s.sampling.start_strain = strain / 2;
-    s.sampling.every_strain = strain / 50;
-    expect_stable(("viscous_number " + std::to_string(j)).c_str(), s, strain);
+    expect_stable(("viscous_number " + std::to_string(j)).c_str(), sampled_to(s, strain), strain);
   }
 }
 
