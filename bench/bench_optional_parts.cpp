@@ -10,11 +10,12 @@
 // law named, an aspect ratio on discs). Compare the rows' particle-steps/s
 // within one run (docs/performance.md, "Pay only for what a scene uses"):
 //   build/release/bench/rheo2d_bench --benchmark_filter=OptionalPart
-//       --benchmark_repetitions=3 --benchmark_enable_random_interleaving=true
+//       --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -102,7 +103,7 @@ Replica& prepared(const Part& part) {
 void BM_OptionalPart(benchmark::State& state, const Part& part) {
   Replica& r = prepared(part);
   // One sampling interval of the minimal scene (gamma_dot = I in units of
-  // <d>, P and rho): 576 steps, so the sampled row takes one sample per chunk.
+  // <d>, P and rho): 577 steps, so the sampled row takes one sample per chunk.
   const Replica& base = prepared(parts().front());
   const double per_step = base.time_step() * base.scene().drive.inertial_number;
   const std::int64_t chunk = std::max<std::int64_t>(1, std::llround(base.scene().sampling.every_strain / per_step));

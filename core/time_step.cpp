@@ -116,12 +116,17 @@ AccuracySteps accuracy_time_steps(const Scene& s, double d_small) {
     case Accuracy::fast:
       break;
   }
-  constexpr double kFastFraction = 0.85;
+  // 0.85 of the limit, but no larger than the largest step measured
+  // (docs/trade-off.md: 0.057 t_c at e = 0.1, 0.088 t_v): the limit is a
+  // stability bound, and an elastic scene's (e = 1: 0.16 t_c) lies far
+  // beyond what the trade has shown to be accurate.
+  constexpr double kFastFraction = 0.85, kLargestMeasuredTc = 0.057, kLargestMeasuredTv = 0.088;
   const TimeStep shear = choose_time_step(s, d_small), prep = preparation_time_step(s, d_small);
-  const bool overdamped = s.dynamics.kind == DynamicsKind::overdamped;
+  if (s.dynamics.kind == DynamicsKind::overdamped)  // the inertial preparation keeps its default step
+    return {IntegrationSpec{}.dt_over_tc, std::min(kFastFraction * shear.limit / shear.unit, kLargestMeasuredTv)};
   // An inertial scene's dt_over_tc serves both phases: the smaller limit.
-  const double tc_limit = overdamped ? prep.limit / prep.unit : std::min(shear.limit / shear.unit, prep.limit / prep.unit);
-  return {kFastFraction * tc_limit, overdamped ? kFastFraction * shear.limit / shear.unit : IntegrationSpec{}.dt_over_tv};
+  const double tc_limit = std::min(shear.limit / shear.unit, prep.limit / prep.unit);
+  return {std::min(kFastFraction * tc_limit, kLargestMeasuredTc), IntegrationSpec{}.dt_over_tv};
 }
 
 TimeStep preparation_time_step(const Scene& scene, double d_small) {

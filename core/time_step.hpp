@@ -45,8 +45,9 @@ TimeStep preparation_time_step(const Scene& scene, double d_small);
 // uses them for a dt_over_tc or dt_over_tv the file leaves out), chosen from
 // the measured trade (docs/trade-off.md): standard 0.02 t_c and 0.05 t_v
 // (the defaults); precise 0.005 t_c and 0.01 t_v; fast 0.85 of the scene's
-// stability limits, of the shearing step and (dt_over_tc of an overdamped
-// scene) of its inertial preparation.
+// stability limit (an inertial scene's: of both phases), at most the largest
+// step the trade measured (0.057 t_c, 0.088 t_v); an overdamped scene's
+// inertial preparation keeps 0.02 t_c.
 struct AccuracySteps {
   double dt_over_tc, dt_over_tv;
 };

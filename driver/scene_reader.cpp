@@ -289,7 +289,8 @@ void visit_scene(S& s, V& v) {
   v.table("integration", "Velocity-Verlet time stepping and neighbour lists");
   v.choice("accuracy", s.integration.accuracy, accuracies,
            "the time steps dt_over_tc and dt_over_tv take when the file leaves them out: default (0.02, 0.05), "
-           "precise (0.005, 0.01) or fast (0.85 of the stability limits); docs/trade-off.md");
+           "precise (0.005, 0.01) or fast (0.85 of the stability limits, at most 0.057 and 0.088); "
+           "docs/trade-off.md");
   v.field("dt_over_tc", s.integration.dt_over_tc, above(0),
           "inertial: dt / t_c of the lightest (small-small) pair; at most the stability limit");
   v.field("dt_over_tv", s.integration.dt_over_tv, above(0),
@@ -547,7 +548,9 @@ class SceneReader {
   // integration.accuracy fills the time steps the file does not set (a set
   // one wins); before the checks, which then see the steps the scene runs.
   void apply_accuracy(Scene& s) const {
-    if (!ok({"integration", "sizes", "contact", "cell", "dynamics", "fluid", "drive"})) return;
+    if (!ok({"integration.accuracy", "sizes", "contact", "dynamics", "fluid", "drive", "walls.drag_factor",
+             "sampling.per_period"}))
+      return;
     const AccuracySteps steps = accuracy_time_steps(s, smallest_diameter(s.sizes));
     if (!where_.contains("integration.dt_over_tc")) s.integration.dt_over_tc = steps.dt_over_tc;
     if (!where_.contains("integration.dt_over_tv")) s.integration.dt_over_tv = steps.dt_over_tv;

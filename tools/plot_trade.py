@@ -16,8 +16,10 @@ machine ran), and priced in core-seconds at each point's measured rate
 (shear_particle_steps / shear_wall_time_s, one core per replica: noisy on a
 shared machine); the core-seconds a point needs to bring the standard error
 of its mu to --target (relative) by sampling longer are its sampled windows'
-particle-steps scaled by (stderr / (target mu))^2 at that rate. A table of
-the same numbers goes to stdout.
+particle-steps scaled by (stderr / (target mu))^2 at that rate (sampled
+core-seconds: each replica's preparation and transient come on top). A
+table of the same numbers, with the bulk inertial and viscous numbers (a
+setting may change the rate the bulk flows at), goes to stdout.
 """
 import argparse
 import sys
@@ -40,14 +42,15 @@ NON_PARAMETERS = ("index", "replicas_ok", "replicas_failed")
 def read_points(f):
     """Per point: the swept value, the observables with errors, the cost."""
     table = f["summary"]
-    params = [k for k in f["points/p0000"].attrs if k not in NON_PARAMETERS]
+    # The swept key: the scene-key column whose values differ across points.
+    params = [k for k in table if "." in k and not k.endswith("_stderr") and len(set(table[k][()])) > 1]
     if not params:
         raise NotARunFile("the sweep has no parameter to trade")
     key = params[0]
     rows = []
     for i, value in enumerate(table[key][()]):
         point = f[f"points/p{i:04d}"]
-        wall = steps = strain = 0.0
+        wall = steps = 0.0
         replicas = 0
         for name in point["replicas"]:
             prov = point[f"replicas/{name}/provenance"].attrs
@@ -61,6 +64,9 @@ def read_points(f):
         for name, _ in OBSERVABLES:
             row[name] = float(table[name][i])
             row[name + "_err"] = float(table[name + "_stderr"][i])
+        # The rates the bulk flowed at: a setting may change them too.
+        for name in ("inertial_number", "viscous_number"):
+            row[name] = float(table[name][i]) if name in table else np.nan
         start = float(table["sampling_start_strain"][i])
         row["total"] = float(table["sampling.total_strain"][i]) if "sampling.total_strain" in table \
             else _total_strain(point)
@@ -121,16 +127,20 @@ def main(argv=None):
         r["time_to_target"] = r["steps_per_strain"] * r["replicas"] * r["window"] * se * se / r["rate"]
         for name, _ in OBSERVABLES:
             r[name + "_rel"] = (r[name] - r0[name]) / r0[name]
-            r[name + "_rel_err"] = np.hypot(r[name + "_err"], r0[name + "_err"]) / abs(r0[name]) if r is not r0 \
-                else r0[name + "_err"] / abs(r0[name])
+            # The error of X / X_ref - 1 (independent seeds): |X / X_ref| times
+            # the two relative errors combined; the reference's own alone.
+            r[name + "_rel_err"] = abs(r[name] / r0[name]) * np.hypot(r[name + "_err"] / r[name],
+                                                                      r0[name + "_err"] / r0[name]) \
+                if r is not r0 else r0[name + "_err"] / abs(r0[name])
 
     print(f"{key}: reference {r0['value']:g}; errors relative to it (+- combined standard error)")
-    print(f"{'value':>10} {'reps':>4} {'Mp-steps/s':>10} {'p-steps/strain':>14} {'core-s to target':>16}  " +
+    print(f"{'value':>10} {'reps':>4} {'Mp-steps/s':>10} {'p-steps/strain':>14} {'sampled core-s':>14} "
+          f"{'bulk I':>7} {'bulk J':>7}  " +
           "  ".join(f"{n + ' rel. error':>22}" for n, _ in OBSERVABLES))
     for r in rows:
         cells = "  ".join(f"{r[n + '_rel']:+10.4f} +- {r[n + '_rel_err']:.4f}" for n, _ in OBSERVABLES)
         print(f"{r['value']:>10g} {r['replicas']:>4d} {r['rate'] / 1e6:>10.2f} {r['steps_per_strain']:>14.3g} "
-              f"{r['time_to_target']:>16.3g}  {cells}")
+              f"{r['time_to_target']:>14.3g} {r['inertial_number']:>7.4f} {r['viscous_number']:>7.4f}  {cells}")
 
     fig = Figure(figsize=(16, 3.8), layout="constrained")
     axes = fig.subplots(1, len(OBSERVABLES) + 1)
@@ -154,7 +164,8 @@ def main(argv=None):
     ax = axes[-1]
     values = np.array([r["value"] for r in rows])
     ax.loglog(values, cost / np.array([r["rate"] for r in rows]), "o-", label="core-s per unit strain")
-    ax.loglog(values, [r["time_to_target"] for r in rows], "s--", label=f"core-s to stderr(mu) = {args.target:g} mu")
+    ax.loglog(values, [r["time_to_target"] for r in rows], "s--",
+              label=f"sampled core-s to stderr(mu) = {args.target:g} mu")
     ax.set_xlabel(key)
     ax.set_ylabel("cost")
     ax.legend(fontsize=8)

@@ -747,7 +747,19 @@ TEST(SceneReader, AccuracyFillsTheTimeStepsTheFileLeavesOut) {
   const TimeStep tv = choose_time_step(od, smallest_diameter(od.sizes));
   const TimeStep prep = preparation_time_step(od, smallest_diameter(od.sizes));
   EXPECT_NEAR(od.integration.dt_over_tv, 0.85 * tv.limit / tv.unit, 1e-15);
-  EXPECT_NEAR(od.integration.dt_over_tc, 0.85 * prep.limit / prep.unit, 1e-15);
+  EXPECT_LT(od.integration.dt_over_tv, 0.088);
+  EXPECT_EQ(od.integration.dt_over_tc, 0.02);  // the inertial preparation keeps its default
+  EXPECT_GT(prep.limit / prep.unit, 0.1);       // (e = 1: its limit is far above it)
+  // Elastic contacts (e = 1) have a limit of 0.16 t_c: fast stops at the
+  // largest measured step, 0.057.
+  const Scene elastic = read_scene_string("[contact]\nrestitution = 1.0\n[integration]\naccuracy = \"fast\"\n");
+  const TimeStep te = choose_time_step(elastic, smallest_diameter(elastic.sizes));
+  EXPECT_GT(0.85 * te.limit / te.unit, 0.1);
+  EXPECT_EQ(elastic.integration.dt_over_tc, 0.057);
+  // A set dt_over_tv wins too, and an inertial scene's dt_over_tv stays 0.05.
+  EXPECT_EQ(read_scene_string(wet + "dt_over_tv = 0.03\n").integration.dt_over_tv, 0.03);
+  EXPECT_EQ(fast.integration.dt_over_tv, 0.05);
+  EXPECT_EQ(read_scene_string(scene_to_toml(od)), od);
   // A misspelt level is refused with the choices.
   try {
     read_scene_string(base + "[integration]\naccuracy = \"fsat\"\n", "s.toml");
