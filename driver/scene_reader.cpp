@@ -841,7 +841,10 @@ class SceneReader {
   // else at its table's header, else without a position.
   void error_on(const std::string& key, std::string msg) {
     if (auto it = where_.find(key); it != where_.end()) return error(it->second, key, std::move(msg));
-    msg += " (not set in the file: this is the default)";
+    // A time step the file left to integration.accuracy is that key's choice.
+    const bool from_accuracy = key.starts_with("integration.dt_over_") && where_.contains("integration.accuracy");
+    msg += from_accuracy ? " (not set in the file: integration.accuracy chose it)"
+                         : " (not set in the file: this is the default)";
     const std::string table = key.substr(0, key.find('.'));
     if (auto it = where_.find(table); it != where_.end()) return error(it->second, key, std::move(msg));
     error({}, key, std::move(msg));

@@ -760,6 +760,21 @@ TEST(SceneReader, AccuracyFillsTheTimeStepsTheFileLeavesOut) {
   EXPECT_EQ(read_scene_string(wet + "dt_over_tv = 0.03\n").integration.dt_over_tv, 0.03);
   EXPECT_EQ(fast.integration.dt_over_tv, 0.05);
   EXPECT_EQ(read_scene_string(scene_to_toml(od)), od);
+  // A step accuracy chose that is past the scene's limit (a viscous fluid's
+  // drag limit, here below even 0.005 t_c) is refused as accuracy's choice.
+  try {
+    read_scene_string("[contact]\nrestitution = 0.5\nfriction = 0.0\n[fluid]\nkind = \"stokes\"\n"
+                      "viscosity = 3000.0\n[drive]\ncontrol = \"viscous_number\"\n[integration]\n"
+                      "accuracy = \"precise\"\n",
+                      "s.toml");
+    ADD_FAILURE() << "a precise step past the drag limit was accepted";
+  } catch (const SceneValidationError& e) {
+    ASSERT_FALSE(e.errors.empty());
+    EXPECT_EQ(e.errors.front().key, "integration.dt_over_tc");
+    EXPECT_NE(e.errors.front().message.find("(not set in the file: integration.accuracy chose it)"),
+              std::string::npos)
+        << e.what();
+  }
   // A misspelt level is refused with the choices.
   try {
     read_scene_string(base + "[integration]\naccuracy = \"fsat\"\n", "s.toml");
